@@ -1,0 +1,126 @@
+/* Fixed-step integration of a generated hybrid model, many steps per call.
+ *
+ * Contract: x' = cs_ode(x, u, p, m) with the mode m held constant; inputs u are tabulated at
+ * the stage times of every step: rows 3k, 3k+1, 3k+2, 3k+3 hold u at t_k, t_k + h/2,
+ * t_k + 3h/4 and t_k + h (row 3k+3 is row 3(k+1), shared by consecutive steps).
+ *   method 0: classic Runge-Kutta 4 (stages 0, 1/2, 1/2, 1)
+ *   method 1: Bogacki-Shampine 3(2), third-order solution (stages 0, 1/2, 3/4), the thesis's ode3
+ * cranesim_run stops after the step in which a guard cs_guards changes sign (return 1), or
+ * where the state stops being finite (return 2, x_prev holding the last finite state).
+ * Sizes come from dims.h, written beside the generated C. The model hash is baked in with
+ * -DCRANESIM_HASH so that a library is never used with another model's description.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "dims.h"
+#include "model.h"
+
+#ifndef CRANESIM_HASH
+#error "compile with -DCRANESIM_HASH=\"<model hash>\""
+#endif
+
+#define MAX_INT(a, b) ((a) > (b) ? (a) : (b))
+#define WORK_REAL MAX_INT(MAX_INT(ODE_SZ_W, OUT_SZ_W), MAX_INT(MAX_INT(GUARDS_SZ_W, INIT_SZ_W), JAC_SZ_W))
+#define WORK_INT MAX_INT(MAX_INT(ODE_SZ_IW, OUT_SZ_IW), MAX_INT(MAX_INT(GUARDS_SZ_IW, INIT_SZ_IW), JAC_SZ_IW))
+
+enum { EVAL_ODE = 0, EVAL_OUT = 1, EVAL_GUARDS = 2, EVAL_INIT = 3, EVAL_JAC = 4 };
+enum { RUN_DONE = 0, RUN_GUARD = 1, RUN_NONFINITE = 2, RUN_EVAL_ERROR = -1, RUN_BAD_ARGUMENT = -2 };
+
+const char *cranesim_hash(void) { return CRANESIM_HASH; }
+const char *cranesim_model_name(void) { return CRANESIM_MODEL_NAME; }
+
+/* nx, nu, np, nm, ny, nz, jacobian non-zeros: checked against model.json at load time. */
+void cranesim_dims(long long *out) {
+    out[0] = NX; out[1] = NU; out[2] = NP; out[3] = NM; out[4] = NY; out[5] = NZ; out[6] = JAC_NNZ;
+}
+
+static int eval(int which, const double *x, const double *u, const double *p, const double *m, double *res) {
+    const casadi_real *arg[MAX_INT(4, 8)] = {x, u, p, m};
+    casadi_real *out[MAX_INT(1, 8)] = {res};
+    casadi_int iw[WORK_INT + 1];
+    casadi_real w[WORK_REAL + 1];
+    switch (which) {
+    case EVAL_ODE: return cs_ode(arg, out, iw, w, 0);
+    case EVAL_OUT: return cs_out(arg, out, iw, w, 0);
+    case EVAL_GUARDS: return cs_guards(arg, out, iw, w, 0);
+    case EVAL_INIT: return cs_init(arg, out, iw, w, 0);
+    case EVAL_JAC: return cs_jac(arg, out, iw, w, 0);
+    default: return RUN_BAD_ARGUMENT;
+    }
+}
+
+int cranesim_eval(int which, const double *x, const double *u, const double *p, const double *m, double *res) {
+    return eval(which, x, u, p, m, res);
+}
+
+/* One step from x (overwritten); u0, uh, u34, u1: inputs at t, t + h/2, t + 3h/4, t + h. */
+static int step(double *x, const double *u0, const double *uh, const double *u34, const double *u1,
+                const double *p, const double *m, double h, int method) {
+    double k1[NX], k2[NX], k3[NX], k4[NX], xs[NX];
+    int i;
+    if (eval(EVAL_ODE, x, u0, p, m, k1)) return RUN_EVAL_ERROR;
+    if (method == 0) {
+        for (i = 0; i < NX; ++i) xs[i] = x[i] + 0.5 * h * k1[i];
+        if (eval(EVAL_ODE, xs, uh, p, m, k2)) return RUN_EVAL_ERROR;
+        for (i = 0; i < NX; ++i) xs[i] = x[i] + 0.5 * h * k2[i];
+        if (eval(EVAL_ODE, xs, uh, p, m, k3)) return RUN_EVAL_ERROR;
+        for (i = 0; i < NX; ++i) xs[i] = x[i] + h * k3[i];
+        if (eval(EVAL_ODE, xs, u1, p, m, k4)) return RUN_EVAL_ERROR;
+        for (i = 0; i < NX; ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    } else if (method == 1) {
+        for (i = 0; i < NX; ++i) xs[i] = x[i] + 0.5 * h * k1[i];
+        if (eval(EVAL_ODE, xs, uh, p, m, k2)) return RUN_EVAL_ERROR;
+        for (i = 0; i < NX; ++i) xs[i] = x[i] + 0.75 * h * k2[i];
+        if (eval(EVAL_ODE, xs, u34, p, m, k3)) return RUN_EVAL_ERROR;
+        for (i = 0; i < NX; ++i) x[i] += h * (2.0 / 9.0 * k1[i] + 1.0 / 3.0 * k2[i] + 4.0 / 9.0 * k3[i]);
+    } else {
+        return RUN_BAD_ARGUMENT;
+    }
+    (void)k4;
+    return RUN_DONE;
+}
+
+static int all_finite(const double *x) {
+    int i;
+    for (i = 0; i < NX; ++i)
+        if (!isfinite(x[i])) return 0;
+    return 1;
+}
+
+/* One step with the inputs held at u: the per-step API for users' own loops. */
+int cranesim_step(double *x, const double *u, const double *p, const double *m, double h, int method) {
+    int status = step(x, u, u, u, u, p, m, h, method);
+    if (status) return status;
+    return all_finite(x) ? RUN_DONE : RUN_NONFINITE;
+}
+
+/* Up to n_steps steps; outputs into y_out after each step whose global index (out_phase + k + 1)
+ * is a multiple of out_every; the guards after the last step are left in z_now. Only guards
+ * with active[i] != 0 stop the run: those that some transition of the current mode reads. */
+int cranesim_run(double *x, double *x_prev, const double *p, const double *m, const double *u_tab,
+                 long long n_steps, double h, int method, long long out_every, long long out_phase,
+                 const double *active, double *y_out, double *z_now, long long *steps_done) {
+    double z_start[NZ + 1];
+    long long k, n_out = 0;
+    int i, status;
+    if (n_steps < 0 || out_every < 1) return RUN_BAD_ARGUMENT;
+    if (eval(EVAL_GUARDS, x, u_tab, p, m, z_start)) return RUN_EVAL_ERROR;
+    for (k = 0; k < n_steps; ++k) {
+        const double *row = u_tab + 3 * k * NU;
+        memcpy(x_prev, x, sizeof(double) * NX);
+        status = step(x, row, row + NU, row + 2 * NU, row + 3 * NU, p, m, h, method);
+        *steps_done = k + 1;
+        if (status) return status;
+        if (!all_finite(x)) return RUN_NONFINITE;
+        if (eval(EVAL_GUARDS, x, row + 3 * NU, p, m, z_now)) return RUN_EVAL_ERROR;
+        if ((out_phase + k + 1) % out_every == 0) {
+            if (eval(EVAL_OUT, x, row + 3 * NU, p, m, y_out + n_out * NY)) return RUN_EVAL_ERROR;
+            ++n_out;
+        }
+        for (i = 0; i < NZ; ++i)
+            if (active[i] != 0.0 && (z_now[i] > 0.0) != (z_start[i] > 0.0)) return RUN_GUARD;
+    }
+    *steps_done = n_steps;
+    return RUN_DONE;
+}

@@ -1,0 +1,155 @@
+"""A generated model loaded through ctypes: evaluation, many-step runs, and a per-step API.
+
+Contract: CompiledModel(directory) reads directory/model.json, loads the library named by its
+hash, and checks that the library's baked hash and sizes equal model.json's. It never imports
+CasADi. load_model(description) finds generated/<name>/, and if the sources are stale or the
+library is missing, builds it through the one entry point cranesim.modelgen.build.ensure_model
+(or, with regenerate=False, raises ModelError naming the command that fixes it).
+
+    eval(kind, x, u, p, m)                 kind in ode, out, guards, init, jac
+    run(x, x_prev, p, m, u_table, n, h, method, out_every, out_phase, active, y_out, z) -> (status, steps)
+    Stepper.step(dt): one step of x in place with inputs u held, no allocation per call
+"""
+from __future__ import annotations
+
+import ctypes
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from cranesim.modelgen.fingerprint import library_name, model_status  # hashlib only: no CasADi
+
+from .errors import ModelError
+
+METHODS = {"rk4": (0, 4), "bs3": (1, 3)}  # name -> (driver code, right-hand-side evaluations per step)
+EVAL_KINDS = {"ode": 0, "out": 1, "guards": 2, "init": 3, "jac": 4}
+RUN_DONE, RUN_GUARD, RUN_NONFINITE = 0, 1, 2
+REPO_GENERATED = Path(__file__).resolve().parent.parent / "generated"
+
+_P = ctypes.c_void_p
+_LL = ctypes.c_longlong
+
+
+def generated_root() -> Path:
+    """Where generated models live: $CRANESIM_GENERATED, else the project's generated/."""
+    return Path(os.environ.get("CRANESIM_GENERATED", REPO_GENERATED))
+
+
+def _address(array: np.ndarray) -> int:
+    return array.ctypes.data
+
+
+class CompiledModel:
+    def __init__(self, directory: Path):
+        self.directory = Path(directory)
+        meta_path = self.directory / "model.json"
+        if not meta_path.exists():
+            raise ModelError(f"no model.json in {self.directory}: run 'cranesim generate'")
+        self.meta = json.loads(meta_path.read_text())
+        lib_path = self.directory / library_name(self.meta)
+        if not lib_path.exists():
+            raise ModelError(f"library {lib_path.name} missing: run 'cranesim generate' to build it")
+        self.lib = ctypes.CDLL(str(lib_path))
+        self.lib.cranesim_hash.restype = ctypes.c_char_p
+        baked = self.lib.cranesim_hash().decode()
+        if baked != self.meta["hash"]:
+            raise ModelError(f"{lib_path.name} was built for model hash {baked[:12]}, model.json says "
+                             f"{self.meta['hash'][:12]}: run 'cranesim generate' to rebuild")
+        dims = (ctypes.c_longlong * 7)()
+        self.lib.cranesim_dims(dims)
+        sizes = self.meta["sizes"]
+        expected = [sizes[k] for k in ("NX", "NU", "NP", "NM", "NY", "NZ")] + [self.meta["jacobian_nnz"]]
+        if list(dims) != expected:
+            raise ModelError(f"{lib_path.name} has sizes {list(dims)}, model.json {expected}: rebuild it")
+        self.nx, self.nu, self.np, self.nm, self.ny, self.nz = expected[:6]
+        self.name = self.meta["name"]
+        self.state_names = [c["name"] for c in self.meta["states"]]
+        self.input_names = [c["name"] for c in self.meta["inputs"]]
+        self.output_names = [c["name"] for c in self.meta["outputs"]]
+        self.guard_names = [c["name"] for c in self.meta["guards"]]
+        self.mode_names = [m["name"] for m in self.meta["modes"]]
+        self.output_units = {c["name"]: c["unit"] for c in self.meta["outputs"]}
+        self._eval = self.lib.cranesim_eval
+        self._eval.argtypes = [ctypes.c_int, _P, _P, _P, _P, _P]
+        self._eval.restype = ctypes.c_int
+        self._run = self.lib.cranesim_run
+        self._run.argtypes = [_P, _P, _P, _P, _P, _LL, ctypes.c_double, ctypes.c_int, _LL, _LL, _P, _P, _P, _P]
+        self._run.restype = ctypes.c_int
+        self._step = self.lib.cranesim_step
+        self._step.argtypes = [_P, _P, _P, _P, ctypes.c_double, ctypes.c_int]
+        self._step.restype = ctypes.c_int
+        self._steps_done = np.zeros(1, dtype=np.int64)
+        self._empty = np.zeros(1)
+
+    def _m(self, m) -> np.ndarray:
+        return np.ascontiguousarray(m, dtype=float) if self.nm else self._empty
+
+    def eval(self, kind: str, x, u, p, m) -> np.ndarray:
+        sizes = {"ode": self.nx, "out": self.ny, "guards": self.nz, "init": self.nx, "jac": self.meta["jacobian_nnz"]}
+        res = np.zeros(max(sizes[kind], 1))
+        arrays = [np.ascontiguousarray(a, dtype=float) for a in (x, u, p)] + [self._m(m)]
+        status = self._eval(EVAL_KINDS[kind], *(_address(a) for a in arrays), _address(res))
+        if status != 0:
+            raise ModelError(f"evaluating {kind} of {self.name} failed (status {status})")
+        return res[:sizes[kind]]
+
+    def run(self, x, x_prev, p, m, u_table, n_steps, h, method, out_every, out_phase, active, y_out, z_now):
+        """Advance x in place; see driver.c. Returns (status, steps done)."""
+        status = self._run(_address(x), _address(x_prev), _address(p), _address(m), _address(u_table),
+                           n_steps, h, method, out_every, out_phase, _address(active), _address(y_out),
+                           _address(z_now), _address(self._steps_done))
+        if status < 0:
+            raise ModelError(f"the compiled run of {self.name} failed (status {status})")
+        return status, int(self._steps_done[0])
+
+    def stepper(self, p, m=None, method: str = "rk4") -> "Stepper":
+        return Stepper(self, p, m, method)
+
+
+class Stepper:
+    """Per-step API for users' own loops (HIL, controllers): x and u are buffers owned here.
+
+    step(x, u, dt) advances x in place and returns it. Pass stepper.x and stepper.u (filled in
+    place) for the allocation-free path; other arrays are copied in and out.
+    """
+
+    def __init__(self, model: CompiledModel, p, m=None, method: str = "rk4"):
+        if method not in METHODS:
+            raise ValueError(f"method {method!r}: one of {', '.join(METHODS)}")
+        self.model = model
+        self.x = np.zeros(model.nx)
+        self.u = np.zeros(model.nu)
+        self.p = np.array(p, dtype=float)
+        self.m = np.zeros(max(model.nm, 1)) if m is None else np.array(m, dtype=float)
+        self._method = METHODS[method][0]
+        self._call = model._step
+        self._addresses = (_address(self.x), _address(self.u), _address(self.p), _address(self.m))
+
+    def step(self, x=None, u=None, dt: float = 0.01) -> np.ndarray:
+        if x is not None and x is not self.x:
+            self.x[:] = x
+        if u is not None and u is not self.u:
+            self.u[:] = u
+        status = self._call(*self._addresses, dt, self._method)
+        if status:
+            raise FloatingPointError(f"step of {self.model.name} failed: "
+                                     + ("state not finite" if status == RUN_NONFINITE else f"status {status}"))
+        if x is not None and x is not self.x:
+            x[:] = self.x
+            return x
+        return self.x
+
+
+def load_model(description: dict, root: Path | None = None, regenerate: bool = True) -> CompiledModel:
+    """The compiled model for a structural description, built first if stale or missing."""
+    directory = (root or generated_root()) / description["name"]
+    status = model_status(description, directory)
+    if status != "ok":
+        if not regenerate:
+            raise ModelError(f"model {description['name']} is {status} in {directory}: run 'cranesim generate'")
+        from cranesim.modelgen.build import ensure_model  # the one entry point into the generator
+
+        ensure_model(description, directory.parent)
+    return CompiledModel(directory)

@@ -1,0 +1,238 @@
+"""Derived parameters, computed in one place from the primary ones of a preset.
+
+Contract: derive(structure, primary) -> (values, report). `values` holds every numeric
+parameter the generated models take, by the names modelgen declares; `report` lists each
+derived quantity with the thesis's printed value beside it where the thesis prints one.
+
+    links (App. A): annulus m = rho pi (ro^2 - ri^2) h, Iz = m (ro^2 + ri^2)/2,
+        Ix = Iy = m (ro^2 + ri^2)/4 + m h^2/12                        (A.1), (A.9), (A.14)
+      hollow box: difference of the solid outer and inner boxes       (A.16)-(A.28)
+      the shape's long axis lies along r_{i-1,i}^i; for a box the breadth lies along the
+      joint axis z_i and the height along the third axis; r_{i,Ci} = -r_{i-1,i}/2      (2.85)-(2.86)
+    cylinder masses m_t of joint j are added to link j-1, its inertia scaled with its mass  (3.5)
+    J_i: inertia of link i about joint axis i through O_{i-1};  F_v,i = -J_i ln(alpha)/t1   (2.87)-(2.92)
+    K = hypot(K1, K2), L = hypot(L1, L2), k = atan(K2/K1), l = atan(L2/L1)                 (3.47)-(3.48)
+    c_off = angle_base - k - l;  P_min,max from c at q_lower, q_upper                     (3.41)-(3.52)
+    L_rod = P_min - l_b, x_s = P_max - P_min + 2 l_b                                      (3.45)-(3.46)
+    A_p = F0/p_s, A_r = ratio A_p, A2 = A_p - A_r, b~ = A_p v_max/C_d sqrt(3 rho/p_s)     (3.17), (3.23)-(3.24)
+    m_t = factor rho_steel A_r L_rod                                                      (3.27)
+    V_t = (A1 + A2) x_s / 2, B_p = 4 zeta A2 sqrt(beta m_t / V_t)                         (3.28)
+    C_tm = B_p (1 - alpha) V_t / (4 m_t beta), C_im = C_tm / 1.05, C_em = 0.1 C_im;
+    the viscous friction used is alpha B_p                                                (3.29)-(3.31), (B.7)
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .errors import InputError
+
+THESIS_PRINTED = {
+    "link1.mass_bare": (49e3, "2.72"), "link2.mass_bare": (27e3, "2.74"), "link3.mass_bare": (11e3, "2.79"),
+    "link1.mass": (50e3, "3.60"), "link2.mass": (27e3, "3.61"), "link3.mass": (11e3, "3.62"),
+    "link1.inertia": ((8.9e4, 8.9e4, 1.5e5), "3.63 (axial inertia put on z1)"),
+    "link2.inertia": ((1.6e4, 1.2e4, 1.0e6), "3.64 (Iy: MODEL-NOTES 2.75)"),
+    "link3.inertia": ((3.1e3, 2.3e3, 1.5e5), "3.65 (Iy: MODEL-NOTES 2.80)"),
+    "joint1.axis_inertia": (1.1e6, "2.90 (erratum: 1.5e5)"), "joint2.axis_inertia": (4.0e6, "2.91"),
+    "joint3.axis_inertia": (5.9e5, "2.92"),
+    "joint1.viscous_friction": (3.6e4, "3.66"), "joint2.viscous_friction": (9.8e5, "3.67"),
+    "joint3.viscous_friction": (1.4e5, "3.68"),
+    "cyl2.k_arm": (4.3, "3.47"), "cyl3.k_arm": (8.4, "3.47"), "cyl2.l_arm": (9.0, "3.48"),
+    "cyl3.l_arm": (2.7, "3.48"),
+    "cyl2.angle_offset": (0.81, "3.49 (tan for arctan)"), "cyl3.angle_offset": (2.9, "3.50"),
+    "cyl2.length_min": (6.8, "3.51"), "cyl3.length_min": (5.8, "3.51"),
+    "cyl2.length_max": (11.5, "3.52"), "cyl3.length_max": (10.7, "3.52"),
+    "cyl2.rod_length": (6.5, "3.53"), "cyl3.rod_length": (5.6, "3.53"),
+    "cyl2.stroke": (5.4, "3.54"), "cyl3.stroke": (5.3, "3.54"),
+    "cyl2.area_piston": (0.39, "3.55 (fits p_s = 25 MPa)"), "cyl3.area_piston": (0.16, "3.55"),
+    "cyl2.area_rod": (0.079, "3.56"), "cyl3.area_rod": (0.031, "3.56"),
+    "cyl2.area_annulus": (0.31, "3.57"), "cyl3.area_annulus": (0.13, "3.57"),
+    "cyl2.area_coefficient": (0.46, "3.58 (not what (3.17) gives)"), "cyl3.area_coefficient": (0.18, "3.58"),
+    "cyl2.piston_mass": (1000.0, "3.59"), "cyl3.piston_mass": (344.0, "3.59"),
+}
+
+UNITS_OF = {"mass": "kg", "inertia": "kg m^2", "axis_inertia": "kg m^2", "viscous_friction": "N m s/rad",
+            "k_arm": "m", "l_arm": "m", "angle_offset": "rad", "length_min": "m", "length_max": "m",
+            "rod_length": "m", "stroke": "m", "area_piston": "m^2", "area_rod": "m^2", "area_annulus": "m^2",
+            "area_coefficient": "m^2", "piston_mass": "kg", "mass_bare": "kg", "com": "m",
+            "viscous_friction_full": "N s/m", "internal_leakage": "m^3/(s Pa)", "external_leakage": "m^3/(s Pa)",
+            "mean_volume": "m^3", "buffer_length": "m"}
+
+
+def _twist(alpha_deg: float) -> tuple[float, float]:
+    a = math.radians(alpha_deg)
+    return round(math.cos(a), 15), round(math.sin(a), 15)
+
+
+def _link_vector(structure: dict, primary: dict, i: int) -> np.ndarray:
+    """r_{i-1,i}^i = [a, d sin(alpha), d cos(alpha)] at the joint's zero, (2.81)."""
+    ca_, sa = _twist(structure["alpha_deg"][i - 1])
+    a, d = primary[f"joint{i}.a"], primary[f"joint{i}.d"]
+    return np.array([a, d * sa, d * ca_])
+
+
+def _axis_index(vector: np.ndarray, section: str) -> int:
+    nonzero = np.flatnonzero(np.abs(vector) > 1e-12)
+    if len(nonzero) != 1:
+        raise InputError(f"{section}.shape", "annulus/box",
+                         "shape = 'explicit' (with mass, com, inertia): the link does not lie along a frame axis")
+    return int(nonzero[0])
+
+
+def _shape_inertia(structure: dict, primary: dict, i: int):
+    """(mass [kg], inertia about the centre of mass in frame i as a 3x3 array, com r_{i,Ci}^i)."""
+    section = f"link{i}"
+    shape = primary[f"{section}.shape"]
+    if shape == "explicit":
+        xx, yy, zz, xy, xz, yz = primary[f"{section}.inertia"]
+        inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        if np.any(np.linalg.eigvalsh(inertia) <= 0):
+            raise InputError(f"{section}.inertia", list(primary[f"{section}.inertia"]), "a positive definite tensor")
+        return primary[f"{section}.mass"], inertia, np.array(primary[f"{section}.com"])
+    if structure["joints"][i - 1] != "revolute":
+        raise InputError(f"{section}.shape", shape, "'explicit' for the link of a prismatic joint")
+    r = _link_vector(structure, primary, i)
+    length = float(np.linalg.norm(r))
+    long_axis = _axis_index(r, section)
+    rho = primary["crane.steel_density"]
+    principal = np.zeros(3)
+    if shape == "annulus":
+        ro, ri = primary[f"{section}.outer_radius"], primary[f"{section}.inner_radius"]
+        if ri >= ro:
+            raise InputError(f"{section}.inner_radius", ri, f"less than outer_radius = {ro} m")
+        mass = rho * math.pi * (ro ** 2 - ri ** 2) * length                               # (A.1)
+        principal[:] = mass * (ro ** 2 + ri ** 2) / 4 + mass * length ** 2 / 12           # (A.14)
+        principal[long_axis] = mass * (ro ** 2 + ri ** 2) / 2                             # (A.9)
+    else:
+        b, h, t = (primary[f"{section}.{k}"] for k in ("breadth", "height", "plate_thickness"))
+        if 2 * t >= min(b, h):
+            raise InputError(f"{section}.plate_thickness", t, f"less than half of breadth and height ({min(b, h) / 2} m)")
+        m_out, m_in = rho * b * h * length, rho * (b - 2 * t) * (h - 2 * t) * length       # (A.17)-(A.18)
+        mass = m_out - m_in                                                                # (A.16)
+        dims = {long_axis: (length, length)}
+        breadth_axis = 2 if long_axis != 2 else 1
+        height_axis = 3 - long_axis - breadth_axis
+        dims[breadth_axis], dims[height_axis] = (b, b - 2 * t), (h, h - 2 * t)
+        for axis in range(3):
+            o1, o2 = [(k, dims[k]) for k in range(3) if k != axis]
+            principal[axis] = (m_out * (o1[1][0] ** 2 + o2[1][0] ** 2)
+                               - m_in * (o1[1][1] ** 2 + o2[1][1] ** 2)) / 12             # (A.20), (A.24), (A.27)
+    return mass, np.diag(principal), -0.5 * r                                             # (2.86)
+
+
+def _axis_inertia(structure, i, mass, inertia, com, r) -> float:
+    """Inertia of link i about joint i's axis through O_{i-1}, in frame i, (2.90)-(2.92)."""
+    _, sa = _twist(structure["alpha_deg"][i - 1])
+    ca_, _ = _twist(structure["alpha_deg"][i - 1])
+    axis = np.array([0.0, sa, ca_])
+    arm = r + com
+    steiner = mass * (arm @ arm * np.eye(3) - np.outer(arm, arm))
+    return float(axis @ (inertia + steiner) @ axis)
+
+
+def _cylinder(primary: dict, j: int, hydraulics: dict):
+    c = {k.split(".", 1)[1]: v for k, v in primary.items() if k.startswith(f"cylinder{j}.")}
+    key = f"cylinder{j}"
+    if c["q_lower"] >= c["q_upper"]:
+        raise InputError(f"{key}.q_lower", math.degrees(c["q_lower"]),
+                         f"less than q_upper = {math.degrees(c['q_upper']):.6g} deg")
+    if c["return_pressure"] >= c["supply_pressure"]:
+        raise InputError(f"{key}.return_pressure", c["return_pressure"],
+                         f"below supply_pressure = {c['supply_pressure']:.6g} Pa")
+    k_arm, l_arm = math.hypot(c["K1"], c["K2"]), math.hypot(c["L1"], c["L2"])              # (3.47)-(3.48)
+    if k_arm <= 0 or l_arm <= 0:
+        raise InputError(f"{key}.K1", c["K1"], "attachment distances K and L both above zero")
+    offset = c["angle_base"] - math.atan2(c["K2"], c["K1"]) - math.atan2(c["L2"], c["L1"])    # (3.49)-(3.50)
+    c_low, c_up = c["q_lower"] + offset, c["q_upper"] + offset
+    if not (0 < c_low < math.pi and 0 < c_up < math.pi):
+        raise InputError(f"{key}.q_upper", math.degrees(c["q_upper"]),
+                         f"joint limits that keep the cylinder angle c = q + {math.degrees(offset):.4g} deg inside "
+                         f"(0, 180) deg (now {math.degrees(c_low):.4g} to {math.degrees(c_up):.4g} deg)")
+
+    def length(angle):
+        return math.sqrt(k_arm ** 2 + l_arm ** 2 - 2 * k_arm * l_arm * math.cos(angle))     # (3.33)
+
+    p_min, p_max = length(c_low), length(c_up)                                              # (3.41)-(3.44)
+    buffer = c["buffer_length"]
+    rod_length = p_min - buffer                                                             # (3.45)
+    if rod_length <= 0:
+        raise InputError(f"{key}.buffer_length", buffer, f"shorter than the shortest cylinder length {p_min:.4g} m")
+    stroke = p_max - p_min + 2 * buffer                                                     # (3.46)
+    area_piston = c["design_force"] / c["supply_pressure"]                                  # (3.24)
+    area_rod = c["rod_area_ratio"] * area_piston
+    area_annulus = area_piston - area_rod                                                   # (3.23)
+    area_coefficient = (area_piston * c["max_piston_speed"] / hydraulics["discharge_coefficient"]
+                        * math.sqrt(3 * hydraulics["density"] / c["supply_pressure"]))     # (3.17)
+    piston_mass = hydraulics["rod_density_factor"] * hydraulics["steel_density"] * area_rod * rod_length  # (3.27)
+    mean_volume = 0.5 * (area_piston + area_annulus) * stroke
+    damping_full = 4 * c["damping_ratio"] * area_annulus * math.sqrt(
+        hydraulics["bulk_modulus"] * piston_mass / mean_volume)                            # (3.28)
+    alpha = c["leakage_factor"]
+    total_leakage = damping_full * (1 - alpha) * mean_volume / (4 * piston_mass * hydraulics["bulk_modulus"])  # (3.29)
+    internal = total_leakage / 1.05                                                         # (3.30)-(3.31)
+    return {
+        f"cyl{j}.k_arm": k_arm, f"cyl{j}.l_arm": l_arm, f"cyl{j}.angle_offset": offset,
+        f"cyl{j}.length_min": p_min, f"cyl{j}.length_max": p_max,
+        f"cyl{j}.rod_length": rod_length, f"cyl{j}.stroke": stroke, f"cyl{j}.buffer_length": buffer,
+        f"cyl{j}.area_piston": area_piston, f"cyl{j}.area_rod": area_rod, f"cyl{j}.area_annulus": area_annulus,
+        f"cyl{j}.area_coefficient": area_coefficient, f"cyl{j}.piston_mass": piston_mass,
+        f"cyl{j}.mean_volume": mean_volume, f"cyl{j}.viscous_friction_full": damping_full,
+        f"cyl{j}.viscous_friction": alpha * damping_full,
+        f"cyl{j}.internal_leakage": internal, f"cyl{j}.external_leakage": 0.1 * internal,
+        f"cyl{j}.supply_pressure": c["supply_pressure"], f"cyl{j}.return_pressure": c["return_pressure"],
+        f"cyl{j}.dead_volume_piston_side": c["dead_volume"], f"cyl{j}.dead_volume_rod_side": c["dead_volume"],
+        f"cyl{j}.q_lower": c["q_lower"], f"cyl{j}.q_upper": c["q_upper"],
+    }
+
+
+def derive(structure: dict, primary: dict) -> tuple[dict, list]:
+    n = len(structure["joints"])
+    values: dict = {
+        "crane.gravity": primary["crane.gravity"],
+        "crane.base_position_b": primary["crane.base_position_b"],
+        "crane.coulomb_smoothing_speed": primary["crane.coulomb_smoothing_speed"],
+    }
+    for i in range(1, n + 1):
+        values[f"joint{i}.a"] = primary[f"joint{i}.a"]
+        values[f"joint{i}.d"] = primary[f"joint{i}.d"]
+        values[f"joint{i}.theta_offset"] = primary[f"joint{i}.theta_offset"]
+        values[f"joint{i}.coulomb_friction"] = primary[f"joint{i}.coulomb_friction"]
+
+    if structure["hydraulic_joints"]:
+        hydraulics = {k.split(".", 1)[1]: v for k, v in primary.items() if k.startswith("hydraulics.")}
+        hydraulics["steel_density"] = primary["crane.steel_density"]
+        for key in ("bulk_modulus", "density", "viscosity", "discharge_coefficient", "transition_reynolds",
+                    "spool_natural_frequency", "spool_damping_ratio"):
+            values[f"hydraulics.{key}"] = hydraulics[key]
+        for j in structure["hydraulic_joints"]:
+            if j == 1:
+                raise InputError("structure.hydraulic_joints", j, "joints 2..n: a cylinder sits between two links")
+            values.update(_cylinder(primary, j, hydraulics))
+
+    decay = -math.log(primary["crane.friction_decay_ratio"]) / primary["crane.friction_decay_time"]  # (2.89)
+    for i in range(1, n + 1):
+        mass, inertia, com = _shape_inertia(structure, primary, i)
+        values[f"link{i}.mass_bare"] = mass
+        if i + 1 in structure["hydraulic_joints"]:
+            added = values[f"cyl{i + 1}.piston_mass"]  # (3.5): joint i+1's cylinder rides on link i
+            inertia = inertia * (mass + added) / mass
+            mass += added
+        values[f"link{i}.mass"] = mass
+        values[f"link{i}.com"] = tuple(float(c) + 0.0 for c in com)
+        values[f"link{i}.inertia"] = (inertia[0, 0], inertia[1, 1], inertia[2, 2],
+                                      inertia[0, 1], inertia[0, 2], inertia[1, 2])
+        j_axis = _axis_inertia(structure, i, mass, inertia, com, _link_vector(structure, primary, i))
+        values[f"joint{i}.axis_inertia"] = j_axis
+        values[f"joint{i}.viscous_friction"] = j_axis * decay                                # (2.89)
+
+    report = []
+    for name, value in values.items():
+        field_name = name.split(".", 1)[1]
+        if field_name not in UNITS_OF or name.startswith("crane."):
+            continue
+        printed, eq = THESIS_PRINTED.get(name, (None, ""))
+        shown = [float(v) for v in value[:3]] if field_name in ("inertia", "com") else float(value)
+        unit = "N s/m" if name.startswith("cyl") and field_name == "viscous_friction" else UNITS_OF[field_name]
+        report.append({"name": name, "value": shown, "unit": unit, "thesis": printed, "eq": eq})
+    return values, report

@@ -1,0 +1,345 @@
+"""The hybrid simulator: fixed steps in compiled code, events handled here.
+
+Contract: Simulator(model, scenario).run() -> Result. The run advances on the grid
+t_k = t_start + k dt in compiled chunks of many steps (driver.c), returning to Python only at
+  - a guard's sign change: the crossing is located by bisection on a single compiled step to
+    `event_tolerance` [s]; the transitions of model.json are applied at the crossing until none
+    fires (event iteration, bounded), the rest of the step is integrated in the new mode, and
+    the grid is rejoined at t_{k+1};
+  - a scheduled jump of an input (a step), where the event iteration runs with the new input;
+  - the chunk limit, for progress reports.
+Outputs are recorded every output_interval on the grid. A non-finite state or a termination
+guard stops the run with SimulationError, whose `result` holds everything up to that point.
+Inputs are tabulated per chunk at each step's stage times (t, t + h/2, t + 3h/4, t + h).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .compiled_model import METHODS, RUN_DONE, RUN_GUARD, RUN_NONFINITE, CompiledModel
+from .errors import InputError, SimulationError
+from .scenario import Scenario, input_signals
+from .vessel_motion import CHANNELS as VESSEL_CHANNELS
+
+STAGE_FRACTIONS = np.array([0.0, 0.5, 0.75])
+MAX_CHUNK_STEPS = 5000
+EVENT_TOLERANCE = 1e-9
+MAX_EVENTS_PER_SECOND = 200.0
+
+
+@dataclass
+class Result:
+    """Recorded outputs (t, y) with channel names and units, the event log and run statistics."""
+
+    t: np.ndarray
+    y: np.ndarray
+    names: list[str]
+    units: dict[str, str]
+    events: list[dict] = field(default_factory=list)
+    stats: dict = field(default_factory=dict)
+    status: str = "completed"
+    message: str = ""
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "t":
+            return self.t
+        return self.y[:, self.names.index(name)]
+
+    def value_at(self, name: str, t: float) -> float:
+        return float(np.interp(t, self.t, self[name]))
+
+
+class Simulator:
+    def __init__(self, model: CompiledModel, scenario: Scenario, dt: float | None = None,
+                 integrator: str | None = None):
+        self.model, self.scenario = model, scenario
+        sim = scenario.simulation
+        self.dt = float(dt or sim["dt"])
+        self.integrator = integrator or sim["integrator"]
+        if self.integrator not in METHODS:
+            raise InputError("simulation.integrator", self.integrator, f"one of {', '.join(METHODS)}")
+        self.method, self.stages = METHODS[self.integrator]
+        self.t_start = sim["t_start"]
+        self.n_steps = int(round(sim["duration"] / self.dt))
+        self.out_every = max(1, int(round(sim["output_interval"] / self.dt)))
+        self.p = scenario.parameters.vector(model.meta["params"])
+        units = {c["name"]: c["unit"] for c in model.meta["inputs"]}
+        self.signals = input_signals(scenario, model.input_names, units)
+        self._own = [(model.input_names.index(name), signal) for name, signal in self.signals.items()]
+        first = model.input_names.index(f"vessel_{VESSEL_CHANNELS[0]}")
+        if model.input_names[first:first + len(VESSEL_CHANNELS)] != [f"vessel_{c}" for c in VESSEL_CHANNELS]:
+            raise InputError("model.inputs", model.input_names, "the vessel channels in one block, in order")
+        self._vessel_slice = slice(first, first + len(VESSEL_CHANNELS))
+        breaks = sorted({b for s in self.signals.values() for b in s.breakpoints()
+                         if self.t_start < b < self.t_start + self.n_steps * self.dt})
+        self._break_steps = {}
+        for b in breaks:  # a jump inside step k (or at its end) splits that step
+            k = int(np.floor((b - self.t_start) / self.dt + 1e-9))
+            self._break_steps.setdefault(k, []).append(b)
+        self.transitions = [(t, model.mode_names.index(t["mode"]),
+                             [(model.guard_names.index(g), s) for g, s in t["when"].items()])
+                            for t in model.meta["transitions"]]
+        self.terminations = [(model.guard_names.index(t["guard"]), t["sign"], t["message"])
+                             for t in model.meta["terminations"]]
+        self.mode = np.array([m["initial"] for m in model.meta["modes"]] or [0.0], dtype=float)
+        self.events: list[dict] = []
+        self._compiled_s = 0.0
+        self._partial_steps = 0
+        self._bad = np.zeros(model.nx)
+        self._active = np.ones(max(model.nz, 1))
+
+    # inputs -------------------------------------------------------------------------------
+    def inputs(self, times: np.ndarray, left_end: bool = False) -> np.ndarray:
+        """Input table (len(times), nu); with left_end the last row takes left limits of jumps."""
+        table = np.empty((len(times), self.model.nu))
+        for column, signal in self._own:
+            if not signal.changes:
+                table[:, column] = signal.initial
+                continue
+            table[:, column] = signal.evaluate(times)
+            if left_end:
+                table[-1, column] = signal.evaluate(times[-1:], side="left")[0]
+        table[:, self._vessel_slice] = self.scenario.vessel.channels(times)
+        return table
+
+    def _stage_times(self, t_a: float, h: float, n: int) -> np.ndarray:
+        grid = t_a + h * np.arange(n)
+        return np.append((grid[:, None] + h * STAGE_FRACTIONS[None, :]).ravel(), t_a + h * n)
+
+    # state ---------------------------------------------------------------------------------
+    def initial_state(self) -> np.ndarray:
+        names = self.model.state_names
+        x = np.zeros(self.model.nx)
+        q, dq = self.scenario.initial["q"], self.scenario.initial["dq"]
+        for i, (qi, dqi) in enumerate(zip(q, dq)):
+            x[names.index(f"q{i + 1}")] = qi
+            x[names.index(f"dq{i + 1}")] = dqi
+        u0 = self.inputs(np.array([self.t_start]))[0]
+        return self.model.eval("init", x, u0, self.p, self.mode)
+
+    def _guards(self, x, t, left=False):
+        return self.model.eval("guards", x, self.inputs(np.array([t]), left_end=left)[0], self.p, self.mode)
+
+    def _update_active(self) -> None:
+        """Guards that can matter in the current mode: read by a transition from it, or terminal."""
+        self._active[:] = 0.0
+        for index, _, _ in self.terminations:
+            self._active[index] = 1.0
+        for transition, mode_index, conditions in self.transitions:
+            if self.mode[mode_index] == transition["from"]:
+                for g, _ in conditions:
+                    self._active[g] = 1.0
+
+    def _fires(self, z) -> bool:
+        """Whether a transition or termination would fire with guard values z in the current mode."""
+        if any(np.sign(z[i]) == s for i, s, _ in self.terminations):
+            return True
+        return any(self.mode[m] == tr["from"] and all(np.sign(z[g]) == s for g, s in cond)
+                   for tr, m, cond in self.transitions)
+
+    def _event_iteration(self, t: float, x: np.ndarray) -> bool:
+        """Apply transitions at (t, x) until none fires; True if the mode changed."""
+        t = float(t)
+        try:
+            return self._iterate_transitions(t, x)
+        finally:
+            self._update_active()
+
+    def _iterate_transitions(self, t: float, x: np.ndarray) -> bool:
+        changed = False
+        for _ in range(2 * len(self.transitions) + 2):
+            z = self._guards(x, t)
+            for index, sign, message in self.terminations:
+                if np.sign(z[index]) == sign:
+                    raise SimulationError(f"t = {t:.4f} s: {message}")
+            for transition, mode_index, conditions in self.transitions:
+                if self.mode[mode_index] == transition["from"] and all(np.sign(z[g]) == s for g, s in conditions):
+                    self.mode[mode_index] = transition["to"]
+                    self.events.append({"t": t, "event": transition["name"], "mode": transition["mode"],
+                                        "value": transition["to"]})
+                    changed = True
+                    break
+            else:
+                return changed
+        raise SimulationError(f"t = {t:.4f} s: event iteration did not settle (the transitions chatter)")
+
+    def _single_step(self, x, t_a, h):
+        """(status, x_end, z_end) of one compiled step of size h from (t_a, x)."""
+        x_end, x_prev = x.copy(), np.empty_like(x)
+        z_end = np.zeros(max(self.model.nz, 1))
+        table = self.inputs(self._stage_times(t_a, h, 1), left_end=True)
+        started = time.perf_counter()
+        status, _ = self.model.run(x_end, x_prev, self.p, self.mode, table, 1, h, self.method, 1 << 62, 0,
+                                   self._active, self._y_scratch, z_end)
+        self._compiled_s += time.perf_counter() - started
+        self._partial_steps += 1
+        return status, x_end, z_end
+
+    def _advance_interval(self, x, t_a, t_b):
+        """Integrate (t_a, t_b], at most one grid step, locating and handling guard crossings."""
+        for _ in range(50):
+            z_a = self._guards(x, t_a) > 0
+            status, x_end, z_end = self._single_step(x, t_a, t_b - t_a)
+            if status == RUN_NONFINITE:
+                return status, x_end
+            active = self._active[:self.model.nz] != 0
+            if np.array_equal((z_end[:self.model.nz] > 0)[active], z_a[:self.model.nz][active]) \
+                    or not self._fires(z_end):
+                return RUN_DONE, x_end
+            t_event, x_hi = self._locate(x, t_a, t_b - t_a, self._guards(x, t_a), z_end, x_end)
+            if not self._event_iteration(t_event, x_hi):
+                return RUN_DONE, x_end
+            self._check_chattering(t_event)
+            x, t_a = x_hi, t_event
+        raise SimulationError(f"t = {t_a:.6f} s: more than 50 events inside one step (chattering)")
+
+    def _locate(self, x, t_a, h, z_a, z_b, x_b):
+        """(t, x) just after the first guard crossing in (t_a, t_a + h], to EVENT_TOLERANCE.
+
+        Illinois (modified regula falsi) on the guard whose linear estimate crosses first; if a
+        trial step shows another guard crossing earlier, the search moves to that guard.
+        """
+        nz = self.model.nz
+        active = self._active[:nz] != 0
+        signs_a = z_a[:nz] > 0
+        lo, hi, z_lo, z_hi, x_hi = 0.0, h, z_a[:nz], z_b[:nz], x_b
+
+        def crossed(z):
+            return not np.array_equal((z > 0)[active], signs_a[active])
+
+        def first_guard(z_left, z_right):
+            changed = np.flatnonzero(((z_right > 0) != signs_a) & active)
+            estimate = z_left[changed] / (z_left[changed] - z_right[changed])
+            return changed[np.argmin(estimate)]
+
+        g = first_guard(z_lo, z_hi)
+        f_lo, f_hi, side = z_lo[g], z_hi[g], 0
+        for _ in range(100):
+            if hi - lo <= EVENT_TOLERANCE:
+                break
+            theta = (lo * f_hi - hi * f_lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
+            theta = min(max(theta, lo + 0.5 * EVENT_TOLERANCE), hi - 0.5 * EVENT_TOLERANCE)
+            status, x_mid, z_mid = self._single_step(x, t_a, theta)
+            z_mid = z_mid[:nz]
+            if status == RUN_NONFINITE or crossed(z_mid):
+                hi, x_hi, z_hi = theta, x_mid, z_mid
+                if status != RUN_NONFINITE and (z_mid[g] > 0) == signs_a[g]:
+                    g = first_guard(z_lo, z_hi)  # another guard crossed first
+                    f_lo, side = z_lo[g], 0
+                f_hi = z_hi[g] if status != RUN_NONFINITE else -f_lo
+                f_lo = f_lo / 2 if side == -1 else f_lo
+                side = -1
+            else:
+                lo, z_lo, f_lo = theta, z_mid, z_mid[g]
+                f_hi = f_hi / 2 if side == 1 else f_hi
+                side = 1
+        return t_a + hi, x_hi
+
+    def _check_chattering(self, t):
+        recent = [e for e in self.events if e["t"] > t - 1.0]
+        if len(recent) > MAX_EVENTS_PER_SECOND:
+            raise SimulationError(f"t = {t:.4f} s: {len(recent)} events in the last second (chattering): "
+                                  f"last were {', '.join(sorted({e['event'] for e in recent[-5:]}))}")
+
+    # the run -----------------------------------------------------------------------------------
+    def run(self, progress=None) -> Result:
+        started = time.perf_counter()
+        model, dt = self.model, self.dt
+        n_out = self.n_steps // self.out_every + 1
+        t_out = self.t_start + dt * self.out_every * np.arange(n_out)
+        y_out = np.full((n_out, model.ny), np.nan)
+        self._y_scratch = np.zeros((MAX_CHUNK_STEPS // self.out_every + 2, model.ny))
+        z_now = np.zeros(max(model.nz, 1))
+        x_prev = np.zeros(model.nx)
+        recorded = 0
+        x = self.initial_state()
+
+        def record(k_done, x_state):
+            nonlocal recorded
+            if k_done % self.out_every == 0:
+                t = self.t_start + k_done * dt
+                y_out[k_done // self.out_every] = model.eval("out", x_state, self.inputs(np.array([t]), True)[0],
+                                                             self.p, self.mode)
+                recorded = k_done // self.out_every + 1
+
+        def result(status="completed", message=""):
+            wall = time.perf_counter() - started
+            steps = self.n_steps if status == "completed" else k
+            stats = {"wall_s": wall, "compiled_s": self._compiled_s, "python_s": wall - self._compiled_s,
+                     "steps": steps, "partial_steps": self._partial_steps,
+                     "rhs_evals": (steps + self._partial_steps) * self.stages, "dt": dt,
+                     "integrator": self.integrator, "events": len(self.events),
+                     "simulated_s": steps * dt}
+            stats["rtf"] = stats["simulated_s"] / wall if wall > 0 else float("inf")
+            return Result(t_out[:recorded], y_out[:recorded], list(model.output_names), dict(model.output_units),
+                          list(self.events), stats, status, message)
+
+        k = 0
+        try:
+            self._event_iteration(self.t_start, x)
+            record(0, x)
+            while k < self.n_steps:
+                if k in self._break_steps:  # a scheduled jump inside this step: split it there
+                    t_a = self.t_start + k * dt
+                    for t_break in self._break_steps[k] + [self.t_start + (k + 1) * dt]:
+                        if t_break > t_a + EVENT_TOLERANCE:
+                            status, x = self._advance_interval(x, t_a, t_break)
+                            if status == RUN_NONFINITE:
+                                self._bad = x
+                                raise FloatingPointError
+                            t_a = t_break
+                        self._event_iteration(t_a, x)
+                    k += 1
+                    record(k, x)
+                    continue
+                later = [b for b in self._break_steps if b > k]
+                k_stop = min([self.n_steps, k + MAX_CHUNK_STEPS] + later)
+                n = k_stop - k
+                table = self.inputs(self._stage_times(self.t_start + k * dt, dt, n), left_end=True)
+                chunk_started = time.perf_counter()
+                status, done = model.run(x, x_prev, self.p, self.mode, table, n, dt, self.method,
+                                         self.out_every, k, self._active, self._y_scratch, z_now)
+                self._compiled_s += time.perf_counter() - chunk_started
+                first = -(-(k + 1) // self.out_every) * self.out_every  # first output step index
+                n_rec = max(0, (k + done) // self.out_every - (first // self.out_every) + 1) if first <= k + done else 0
+                if n_rec:
+                    row0 = first // self.out_every
+                    y_out[row0:row0 + n_rec] = self._y_scratch[:n_rec]
+                    recorded = row0 + n_rec
+                if status == RUN_NONFINITE:
+                    k += done - 1
+                    self._bad = x.copy()
+                    x = x_prev
+                    raise FloatingPointError
+                if status == RUN_GUARD:
+                    k_cross = k + done - 1
+                    mode_before = self.mode.copy()
+                    status, x_new = self._advance_interval(x_prev, self.t_start + k_cross * dt,
+                                                           self.t_start + (k_cross + 1) * dt)
+                    if status == RUN_NONFINITE:
+                        k = k_cross
+                        self._bad = x_new
+                        x = x_prev
+                        raise FloatingPointError
+                    k = k_cross + 1
+                    if not np.array_equal(mode_before, self.mode):
+                        x = x_new
+                        record(k, x)
+                    continue
+                k = k_stop
+                if progress:
+                    progress(self.t_start + k * dt, self.t_start + self.n_steps * dt)
+        except FloatingPointError:
+            bad = [name for name, value in zip(model.state_names, self._bad) if not np.isfinite(value)]
+            message = (f"the state stopped being finite after t = {self.t_start + k * dt:.4f} s "
+                       f"(last finite state kept; non-finite next: {', '.join(bad) or 'see outputs'}): "
+                       f"try a smaller dt or check the parameters")
+            raise SimulationError(message, result("diverged", message)) from None
+        except SimulationError as error:
+            if error.result is None:
+                raise SimulationError(str(error), result("stopped", str(error))) from None
+            raise
+        return result()
