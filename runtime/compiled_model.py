@@ -123,16 +123,22 @@ class Stepper:
         self.u = np.zeros(model.nu)
         self.p = np.array(p, dtype=float)
         self.m = np.zeros(max(model.nm, 1)) if m is None else np.array(m, dtype=float)
-        self._method = METHODS[method][0]
-        self._call = model._step
-        self._addresses = (_address(self.x), _address(self.u), _address(self.p), _address(self.m))
+        self._method = ctypes.c_int(METHODS[method][0])
+        # A separate function object without argtypes, called with prepared ctypes values: this
+        # skips ctypes' per-call argument conversion (about 0.3 us of a 2 us step here).
+        self._call = model.lib["cranesim_step"]
+        self._call.restype = ctypes.c_int
+        self._pointers = tuple(ctypes.c_void_p(_address(a)) for a in (self.x, self.u, self.p, self.m))
+        self._dt_value, self._dt = None, ctypes.c_double(0.0)
 
     def step(self, x=None, u=None, dt: float = 0.01) -> np.ndarray:
         if x is not None and x is not self.x:
             self.x[:] = x
         if u is not None and u is not self.u:
             self.u[:] = u
-        status = self._call(*self._addresses, dt, self._method)
+        if dt != self._dt_value:
+            self._dt_value, self._dt = dt, ctypes.c_double(dt)
+        status = self._call(*self._pointers, self._dt, self._method)
         if status:
             raise FloatingPointError(f"step of {self.model.name} failed: "
                                      + ("state not finite" if status == RUN_NONFINITE else f"status {status}"))

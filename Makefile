@@ -1,0 +1,36 @@
+# Two commands do all the set-up on a fresh machine (Python 3.11 and a C compiler):
+#   make run    create .venv, install, generate and compile the models, run the main scenario
+#   make test   the same set-up, then the test suite
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+BIN := $(VENV)/bin
+MAIN_SCENARIO := thesis-7.3-1
+
+.PHONY: run test generate check-generated validate bench clean
+
+$(BIN)/cranesim: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $@
+
+generate: $(BIN)/cranesim
+	$(BIN)/cranesim generate
+
+run: generate
+	$(BIN)/cranesim run $(MAIN_SCENARIO) --plot --out results/$(MAIN_SCENARIO)
+
+test: generate
+	$(BIN)/python -m pytest
+
+check-generated: $(BIN)/cranesim
+	$(BIN)/cranesim generate --check
+
+validate: generate
+	$(BIN)/cranesim validate --json results/validation/validation.json
+
+bench: generate
+	$(BIN)/cranesim bench thesis-7.3-1 --dt 0.01 --json results/bench-thesis-7.3-1.json
+
+clean:
+	rm -rf results generated/*/lib*.so

@@ -1,0 +1,63 @@
+"""Speed measurement: the real-time factor of a scenario and the cost of one step() call.
+
+Contract: bench(scenario, dt, repeat) -> dict with the median over `repeat` runs of
+    wall_s       the simulation loop's wall time (model loading and parsing excluded: setup_s)
+    compiled_s   the part of wall_s spent inside the compiled library
+    python_s     the rest: input tables, event handling, bookkeeping
+    rtf          simulated time / wall_s
+and steps, rhs_evals, dt, scenario, step_us (one Stepper.step() call from Python, median of
+blocks of 10,000 calls), machine (processor and core count). Figures are noisy on a small
+machine: compare ratios, and name the machine when quoting them.
+"""
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import time
+
+from .compiled_model import load_model
+from .scenario import load_scenario
+from .simulator import Simulator
+
+
+def _machine() -> str:
+    try:
+        with open("/proc/cpuinfo") as handle:
+            model = next(line.split(":", 1)[1].strip() for line in handle if line.startswith("model name"))
+    except (OSError, StopIteration):
+        model = platform.processor() or platform.machine()
+    return f"{model}, {os.cpu_count()} cores"
+
+
+def step_cost_us(model, simulator: Simulator, calls: int = 10_000, blocks: int = 5) -> float:
+    stepper = model.stepper(simulator.p, simulator.mode, simulator.integrator)
+    stepper.x[:] = simulator.initial_state()
+    stepper.u[:] = simulator.inputs([simulator.t_start])[0]
+    x, u, step, dt = stepper.x, stepper.u, stepper.step, simulator.dt
+    costs = []
+    for _ in range(blocks):
+        stepper.x[:] = simulator.initial_state()
+        started = time.perf_counter()
+        for _ in range(calls):
+            step(x, u, dt)
+        costs.append((time.perf_counter() - started) / calls * 1e6)
+    return statistics.median(costs)
+
+
+def bench(scenario_name: str, dt: float | None = None, repeat: int = 7, integrator: str | None = None) -> dict:
+    started = time.perf_counter()
+    scenario = load_scenario(scenario_name)
+    model = load_model(scenario.description)
+    setup_s = time.perf_counter() - started
+    runs = []
+    for _ in range(repeat):
+        simulator = Simulator(model, scenario, dt=dt, integrator=integrator)
+        runs.append(simulator.run().stats)
+    median = {key: statistics.median(run[key] for run in runs) for key in ("wall_s", "compiled_s", "python_s")}
+    last = runs[-1]
+    return {"scenario": scenario.name, "dt": last["dt"], "integrator": last["integrator"],
+            "rtf": last["simulated_s"] / median["wall_s"], **median, "setup_s": setup_s,
+            "steps": last["steps"] + last["partial_steps"], "rhs_evals": last["rhs_evals"],
+            "events": last["events"], "repeat": repeat, "step_us": step_cost_us(model, simulator),
+            "machine": _machine()}
