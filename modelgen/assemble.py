@@ -104,7 +104,8 @@ def _add_hydraulic_joint(b: HybridModelBuilder, j: int, q, dq, fluid: valve.Flui
     for name, side in ((f"volume1_j{j}", "piston-side"), (f"volume2_j{j}", "rod-side")):
         b.termination(name, -1, f"the piston of joint {j} ran through its buffer zone into the end stop "
                                 f"({side} chamber volume reached zero): the joint moved too fast for the "
-                                f"buffer length cyl{j}.buffer_length")
+                                f"buffer length cyl{j}.buffer_length, or, if the piston was not near its "
+                                f"end, the integration went unstable (try a smaller dt)")
 
     tau = chambers.joint_torque(geometry, q, dq, p1, p2)
     b.output(f"x_p_j{j}", "m", x_p, f"piston position of joint {j}")

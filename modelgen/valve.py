@@ -42,7 +42,9 @@ def orifice_flow(fluid: FluidProperties, area, pressure_drop):
     dp = ca.fabs(pressure_drop)
     f_tr = fluid.transition_force
     x = area * dp / f_tr
-    laminar = (3 * fluid.viscosity * fluid.transition_reynolds / 4) * (ca.sqrt(ca.pi) / 2) * ca.sqrt(area) * x * (3 - x)
+    # sqrt(A) x = A^1.5 dp / F_tr, written with constpow so that the Jacobian stays finite at A = 0
+    laminar = ((3 * fluid.viscosity * fluid.transition_reynolds / 4) * (ca.sqrt(ca.pi) / 2)
+               * ca.constpow(area, 1.5) * (dp / f_tr) * (3 - x))
     turbulent = fluid.discharge_coefficient * area * ca.sqrt(2 * dp / fluid.density)
     return ca.sign(pressure_drop) * ca.if_else(x <= 1, laminar, turbulent)
 

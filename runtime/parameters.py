@@ -34,7 +34,7 @@ SCHEMA: dict[str, dict[str, tuple[str, str, int]]] = {
         "gravity": ("acceleration", POSITIVE, 1),
         "base_position_b": ("length", ANY, 3),
         "steel_density": ("density", POSITIVE, 1),
-        "friction_decay_ratio": ("dimensionless", OPEN_FRACTION, 1),
+        "friction_decay_ratio": ("dimensionless", FRACTION, 1),  # 1: no friction
         "friction_decay_time": ("time", POSITIVE, 1),
         "coulomb_smoothing_speed": ("angular_rate", POSITIVE, 1),
     },

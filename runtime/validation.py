@@ -218,8 +218,9 @@ def run_validation(names: list[str] | None, out: Path, json_path: str | None = N
     for name in names:
         scenario = load_scenario(name)
         for check in scenario.checks:  # cases another case's checks refer to run first
-            if check.get("kind") == "relative_to_case" and check["case"] not in context:
-                context[check["case"]] = _simulate(load_scenario(check["case"]))
+            other = check.get("case") or check.get("below_case")
+            if other and other not in context:
+                context[other] = _simulate(load_scenario(other))
         try:
             result = _simulate(scenario)
         except SimulationError as error:

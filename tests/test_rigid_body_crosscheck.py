@@ -66,7 +66,7 @@ def _report_max_errors():
 # Chains
 # ----------------------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)   # hashed by identity (lru_cache keys)
 class ChainSpec:
     name: str
     kinds: tuple
@@ -204,7 +204,9 @@ def _our_model(kinds: tuple, alpha: tuple) -> OurModel:
 
 
 def _np(x) -> np.ndarray:
-    return np.array(x, dtype=float).squeeze(axis=-1) if np.array(x).shape[-1:] == (1,) else np.array(x, dtype=float)
+    """CasADi DM -> numpy; column vectors become 1-d."""
+    arr = np.array(x, dtype=float)
+    return arr[:, 0] if arr.ndim == 2 and arr.shape[1] == 1 else arr
 
 
 # ----------------------------------------------------------------------------------------------
@@ -559,7 +561,7 @@ def _lagrange(spec: ChainSpec, g_eff: tuple) -> LagrangeDynamics:
 def _g_eff(spec: ChainSpec) -> tuple:
     if spec.name.startswith("thesis"):
         return (0.0, 0.0, -GRAVITY)
-    rng = np.random.default_rng(abs(hash(spec.name)) % 2**32 if False else 800 + spec.n)
+    rng = np.random.default_rng(800 + CHAINS.index(spec))
     return tuple(float(x) for x in rng.normal(size=3) * 5.0)
 
 
@@ -592,12 +594,11 @@ def test_dynamics_match_lagrange(spec):
 
 
 def test_lagrange_reference_sanity_single_pendulum():
-    """The reference itself: a point-mass-plus-rod pendulum about a horizontal axis, by hand.
+    """The reference itself, against a pendulum worked by hand.
 
-    One revolute joint, alpha = pi/2 (joint axis z0 vertical would give no gravity torque, so use
-    g along x0): link of mass m with CoM at r_C = [-l, 0, 0] in frame 1 after a = l, i.e. at the
-    joint axis... instead: a = 0, CoM [c, 0, 0], inertia diag(0, Iyy, Izz). Rotation about z0 with
-    g_eff = [0, -g, 0]: p_C = [c cos q, c sin q, 0], V = m g c sin q, B = m c^2 + Izz.
+    One revolute joint, all DH lengths zero: frame 1 = Rz(q); CoM r_C = [c, 0, 0], inertia
+    diag(Ixx, Iyy, Izz); g_eff = [0, -g, 0]: p_C = [c cos q, c sin q, 0], V = m g c sin q,
+    B = m c^2 + Izz, g(q) = m g c cos q, C v = 0.
     """
     m, c, izz, g = 3.0, 0.7, 0.4, 9.81
     lag = LagrangeDynamics(("revolute",), (0.0,), [0.0], [0.0], [0.0], [m], [[c, 0.0, 0.0]],
@@ -619,10 +620,10 @@ def test_jacobian_and_jdot_v_match_pinocchio(spec):
     model, data = pm.model, pm.data
     for k, state in enumerate(_states(spec, 1000)):
         J, jdv, _ = om.kinematics(state.q, state.v, spec.params())
-        J, jdv = _np(J).reshape(6, spec.n), _np(jdv).reshape(6)
+        J, jdv = np.array(J, dtype=float).reshape(6, spec.n), np.array(jdv, dtype=float).reshape(6)
         pin.computeJointJacobians(model, data, state.q)
         pin.updateFramePlacements(model, data)
-        J_pin = pin.getFrameJacobian(model, data, pm.tip, pin.LOCAL_WORLD_ALIGNED)
+        J_pin = np.array(pin.getFrameJacobian(model, data, pm.tip, pin.LOCAL_WORLD_ALIGNED)).reshape(6, spec.n)
         _check("geometric_jacobian vs pin (LOCAL_WORLD_ALIGNED)", J, J_pin, context=f"chain {spec.name} sample {k}")
         pin.forwardKinematics(model, data, state.q, state.v, np.zeros(spec.n))
         pin.updateFramePlacements(model, data)

@@ -16,7 +16,7 @@
 #define GUARDS_SZ_IW 0
 #define INIT_SZ_W 40
 #define INIT_SZ_IW 0
-#define JAC_SZ_W 252
+#define JAC_SZ_W 251
 #define JAC_SZ_IW 0
 #define JAC_NNZ 59
 #endif

@@ -1,0 +1,32 @@
+"""Shared fixtures: shipped scenarios and their compiled models (built by `make` into generated/)."""
+from __future__ import annotations
+
+import pytest
+
+from cranesim.runtime.compiled_model import load_model
+from cranesim.runtime.scenario import load_scenario
+from cranesim.runtime.simulator import Simulator
+
+
+@pytest.fixture(scope="session")
+def hydraulic_scenario():
+    return load_scenario("thesis-7.3-1")
+
+
+@pytest.fixture(scope="session")
+def hydraulic_model(hydraulic_scenario):
+    return load_model(hydraulic_scenario.description)
+
+
+@pytest.fixture(scope="session")
+def crane_model():
+    return load_model(load_scenario("thesis-7.2-1").description)
+
+
+@pytest.fixture(scope="session")
+def simulate():
+    """simulate(name, overrides, **simulator_options) -> Result of a shipped scenario."""
+    def run(name: str, overrides: dict | None = None, **kwargs):
+        scenario = load_scenario(name, overrides or {})
+        return Simulator(load_model(scenario.description), scenario, **kwargs).run()
+    return run

@@ -1,0 +1,82 @@
+"""The command line: outputs that load into pandas, and one clear error for each kind of bad input."""
+import json
+
+import pandas as pd
+import pytest
+
+from cranesim.runtime.cli import main
+
+
+def run_cli(capsys, *argv):
+    code = main(list(argv))
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_run_writes_csv_summary_and_plots(tmp_path, capsys):
+    code, out, _ = run_cli(capsys, "run", "thesis-7.3-4", "--out", str(tmp_path), "--plot", "--set",
+                           "simulation.duration=5")
+    assert code == 0
+    frame = pd.read_csv(tmp_path / "timeseries.csv")
+    assert frame.columns[0] == "t" and "p1_j2" in frame.columns
+    assert frame["t"].iloc[-1] == pytest.approx(5.0)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["units"]["p1_j2"] == "Pa" and summary["status"] == "completed"
+    assert (tmp_path / "pressures.png").stat().st_size > 10_000
+    assert "real-time factor" in out
+
+
+def test_list_shows_every_thesis_case(capsys):
+    code, out, _ = run_cli(capsys, "list")
+    assert code == 0
+    for case in ("thesis-7.2-1", "thesis-7.2-2", "thesis-7.3-1", "thesis-7.3-5"):
+        assert case in out
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["run", "thesis-7.3-1", "--set", "cylinder2.q_lower=80"], "cylinder2.q_lower"),
+    (["run", "thesis-7.3-1", "--set", "simulation.dtt=0.1"], "simulation.dtt"),
+    (["run", "thesis-7.3-1", "--set", "simulation.integrator=euler"], "simulation.integrator"),
+    (["run", "thesis-7.3-1", "--set", "inputs.spool_cmd_j9=1"], "did you mean"),
+    (["run", "thesis-7.3-1", "--set", "initial.q=[0, 40]"], "initial.q"),
+    (["run", "thesis-7.3-1", "--set", "link2.breadth=-1"], "link2.breadth"),
+    (["run", "thesis-7.3-9"], "did you mean"),
+    (["validate", "thesis-9.9"], "thesis-9.9"),
+    (["run", "thesis-7.3-1", "--set", "simulation.output_interval=0.015"], "whole multiple"),
+])
+def test_bad_input_gives_one_clear_error(capsys, argv, fragment):
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2
+    assert fragment in err
+    assert "Traceback" not in err and err.count("\n") == 1
+
+
+def test_malformed_scenario_files(tmp_path, capsys):
+    broken = tmp_path / "broken.toml"
+    broken.write_text("name = 'x'\n[simulation\nduration = 3\n")
+    code, _, err = run_cli(capsys, "run", str(broken))
+    assert code == 2 and "valid TOML" in err
+    unordered = tmp_path / "unordered.toml"
+    unordered.write_text("[inputs]\nspool_cmd_j2 = [ { t = 5, value = 1 }, { t = 2, value = 0 } ]\n")
+    code, _, err = run_cli(capsys, "run", str(unordered))
+    assert code == 2 and "increasing order" in err
+    shaped = tmp_path / "shaped.toml"
+    shaped.write_text("[inputs]\nspool_cmd_j2 = [ { t = 5, value = 1, ramp = 2, smooth = 1 } ]\n")
+    code, _, err = run_cli(capsys, "run", str(shaped))
+    assert code == 2 and "at most one of ramp, smooth" in err
+
+
+def test_divergence_stops_with_a_message_and_keeps_the_results(tmp_path, capsys):
+    code, out, err = run_cli(capsys, "run", "thesis-7.3-1", "--out", str(tmp_path), "--set",
+                             "hydraulics.bulk_modulus=1e13")
+    assert code == 1
+    assert "stopped being finite after t =" in err and "p1_j2" in err
+    frame = pd.read_csv(tmp_path / "timeseries.csv")
+    assert len(frame) >= 1 and frame.notna().all().all()
+    assert json.loads((tmp_path / "summary.json").read_text())["status"] == "diverged"
+
+
+def test_params_prints_derived_values_beside_the_thesis(capsys):
+    code, out, _ = run_cli(capsys, "params")
+    assert code == 0
+    assert "cyl2.area_coefficient" in out and "0.46" in out

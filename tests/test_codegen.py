@@ -1,0 +1,132 @@
+"""Generated code and its cache: deterministic C, hashes, staleness, concurrent builds, compiled = symbolic."""
+import json
+import multiprocessing
+import shutil
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from cranesim.modelgen.assemble import assemble
+from cranesim.modelgen.build import check_model, ensure_model, render_model
+from cranesim.modelgen.fingerprint import library_name, model_status
+from cranesim.runtime.compiled_model import CompiledModel, load_model
+from cranesim.runtime.errors import ModelError
+from cranesim.runtime.scenario import load_scenario
+
+CRANE = {"name": "crane", "modules": ["crane"], "crane": {"joints": ["revolute"] * 3, "alpha_deg": [90, 0, 0]}}
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    root = tmp_path_factory.mktemp("generated")
+    ensure_model(CRANE, root)
+    return root
+
+
+def test_regeneration_of_unchanged_input_is_byte_identical(built, tmp_path):
+    ensure_model(CRANE, tmp_path)
+    for name in ("model.c", "model.h", "dims.h"):
+        assert (tmp_path / "crane" / name).read_bytes() == (built / "crane" / name).read_bytes()
+    assert check_model(CRANE, built / "crane") == []
+
+
+def test_shipped_generated_code_is_current():
+    for scenario in ("thesis-7.2-1", "thesis-7.3-1"):
+        description = load_scenario(scenario).description
+        from cranesim.runtime.compiled_model import generated_root
+
+        assert check_model(description, generated_root() / description["name"]) == [], \
+            "run 'cranesim generate' and commit generated/"
+
+
+def test_hash_changes_with_structure_not_with_numbers():
+    _, base = render_model(CRANE)
+    twisted = {**CRANE, "crane": {"joints": ["revolute"] * 3, "alpha_deg": [90, 0, 10]}}
+    _, changed = render_model(twisted)
+    assert changed["hash"] != base["hash"]
+    assert changed["source_fingerprint"] != base["source_fingerprint"]
+    # numeric parameters are in p, not in the hash: the thesis preset and an edited one share it
+    scenario = load_scenario("thesis-7.2-1", {"joint2.a": 25.0, "link2.breadth": 1.0})
+    assert scenario.description == load_scenario("thesis-7.2-1").description
+
+
+def test_cache_hit_does_not_rebuild(built):
+    directory = built / "crane"
+    lib = directory / library_name(json.loads((directory / "model.json").read_text()))
+    stamp = lib.stat().st_mtime_ns, (directory / "model.c").stat().st_mtime_ns
+    ensure_model(CRANE, built)
+    assert (lib.stat().st_mtime_ns, (directory / "model.c").stat().st_mtime_ns) == stamp
+    assert model_status(CRANE, directory) == "ok"
+
+
+def test_stale_sources_are_detected_and_rebuilt(built, tmp_path):
+    shutil.copytree(built / "crane", tmp_path / "crane")
+    meta_path = tmp_path / "crane" / "model.json"
+    meta = json.loads(meta_path.read_text())
+    meta["source_fingerprint"] = "0" * 64
+    meta_path.write_text(json.dumps(meta))
+    assert model_status(CRANE, tmp_path / "crane") == "stale"
+    with pytest.raises(ModelError, match="cranesim generate"):
+        load_model(CRANE, tmp_path, regenerate=False)
+    model = load_model(CRANE, tmp_path)
+    assert model_status(CRANE, tmp_path / "crane") == "ok"
+    assert model.meta["hash"] == json.loads((built / "crane" / "model.json").read_text())["hash"]
+
+
+def test_a_library_with_another_hash_is_refused(built, tmp_path):
+    shutil.copytree(built / "crane", tmp_path / "crane")
+    meta_path = tmp_path / "crane" / "model.json"
+    meta = json.loads(meta_path.read_text())
+    lib = tmp_path / "crane" / library_name(meta)
+    meta["hash"] = meta["hash"][:16] + "f" * 48  # same library file name, different model hash
+    meta_path.write_text(json.dumps(meta))
+    assert lib.exists()
+    with pytest.raises(ModelError, match="built for model hash"):
+        CompiledModel(tmp_path / "crane")
+
+
+def test_edited_generated_c_is_not_compiled(built, tmp_path):
+    shutil.copytree(built / "crane", tmp_path / "crane")
+    for lib in (tmp_path / "crane").glob("*.so"):
+        lib.unlink()
+    with open(tmp_path / "crane" / "model.c", "a") as handle:
+        handle.write("/* edited */\n")
+    from cranesim.modelgen.build import BuildError, compile_model
+
+    with pytest.raises(BuildError, match="does not match model.json"):
+        compile_model(tmp_path / "crane", json.loads((tmp_path / "crane" / "model.json").read_text()))
+
+
+def _build(root):
+    ensure_model(CRANE, root)
+    return sorted(p.name for p in (root / "crane").iterdir())
+
+
+def test_concurrent_builds_do_not_corrupt(tmp_path):
+    with multiprocessing.get_context("spawn").Pool(3) as pool:
+        listings = pool.map(_build, [tmp_path] * 3)
+    assert listings[0] == listings[1] == listings[2]
+    assert len([n for n in listings[0] if n.endswith(".so")]) == 1
+    assert not [n for n in listings[0] if n.startswith(".tmp")]
+    assert model_status(CRANE, tmp_path / "crane") == "ok"
+
+
+def test_compiled_equals_symbolic(hydraulic_model, hydraulic_scenario):
+    functions = assemble(hydraulic_scenario.description).functions()
+    p = hydraulic_scenario.parameters.vector(hydraulic_model.meta["params"])
+    rng = np.random.default_rng(7)
+    names = hydraulic_model.state_names
+    for trial in range(20):
+        x = rng.normal(size=hydraulic_model.nx)
+        x[[names.index(n) for n in names if n.startswith("p")]] = rng.uniform(1e6, 29e6, 4)
+        x[names.index("q2")], x[names.index("q3")] = rng.uniform(0.1, 1.1), rng.uniform(-2.5, -0.5)
+        u = rng.normal(size=hydraulic_model.nu)
+        m = rng.integers(-1, 2, size=hydraulic_model.nm).astype(float)
+        for kind in ("ode", "out", "guards", "init"):
+            compiled = hydraulic_model.eval(kind, x, u, p, m)
+            symbolic = np.array(functions[kind](x, u, p, m)).ravel()
+            assert np.allclose(compiled, symbolic, rtol=1e-12, atol=1e-12 * np.abs(symbolic).max()), kind
+        jac = functions["jac"](x, u, p, m)
+        compiled = hydraulic_model.eval("jac", x, u, p, m)
+        assert np.allclose(compiled, np.array(ca.DM(jac).nonzeros()), rtol=1e-12, atol=1e-9)

@@ -1,0 +1,70 @@
+"""The thesis preset, its derived values, and clear errors for bad parameters."""
+import math
+
+import pytest
+
+from cranesim.runtime.errors import InputError
+from cranesim.runtime.parameters import load_parameters
+
+
+@pytest.fixture(scope="module")
+def thesis():
+    return load_parameters("thesis")
+
+
+@pytest.mark.parametrize("name, printed, rel", [
+    ("link1.mass_bare", 49e3, 0.02), ("link2.mass_bare", 27e3, 0.02), ("link3.mass_bare", 11e3, 0.02),
+    ("joint2.axis_inertia", 4.0e6, 0.02), ("joint3.axis_inertia", 5.9e5, 0.02),
+    ("joint1.viscous_friction", 3.6e4, 0.02), ("joint2.viscous_friction", 9.8e5, 0.03),
+    ("joint3.viscous_friction", 1.4e5, 0.03), ("cyl2.k_arm", 4.3, 0.01), ("cyl2.l_arm", 9.0, 0.01),
+    ("cyl3.k_arm", 8.4, 0.01), ("cyl3.stroke", 5.3, 0.01), ("cyl3.length_max", 10.7, 0.01),
+])
+def test_derived_values_match_the_printed_ones(thesis, name, printed, rel):
+    assert thesis.values[name] == pytest.approx(printed, rel=rel)
+
+
+def test_known_thesis_differences_follow_the_formulas(thesis):
+    # MODEL-NOTES: arctan, not tan, in (3.49); A_p = F0/p_s with p_s = 30 MPa; b~ from (3.17)
+    assert thesis.values["cyl2.angle_offset"] == pytest.approx(
+        math.pi / 2 - math.atan(1.8 / 3.9) - math.atan(2.3 / 8.7))
+    assert thesis.values["cyl2.area_piston"] == pytest.approx(9.81e6 / 30e6)
+    b = 9.81e6 / 30e6 * 0.1 / 0.6 * math.sqrt(3 * 900 / 30e6)
+    assert thesis.values["cyl2.area_coefficient"] == pytest.approx(b)
+    assert thesis.values["joint1.axis_inertia"] == pytest.approx(1.5e5, rel=0.01)  # (2.90) erratum
+
+
+def test_box_inertia_matches_appendix_a(thesis):
+    rho, b, h, d, length = 7800, 0.75, 2.0, 0.03, 21.1
+    m_inner = rho * length * (b - 2 * d) * (h - 2 * d)
+    mass = 2 * rho * (b + h - 2 * d) * d * length
+    iz = (length ** 2 + h ** 2) * mass / 12 + m_inner * d * (h - d) / 3      # (A.23)
+    iy = (b ** 2 + length ** 2) * mass / 12 + m_inner * d * (b - d) / 3      # (A.28)
+    ix = (b ** 2 + h ** 2) * mass / 12 + m_inner * d * (b + h - 2 * d) / 3   # (A.26)
+    scale = thesis.values["link2.mass"] / thesis.values["link2.mass_bare"]  # the J3 cylinder's mass
+    xx, yy, zz = thesis.values["link2.inertia"][:3]
+    assert (xx, yy, zz) == pytest.approx((ix * scale, iy * scale, iz * scale), rel=1e-9)
+
+
+def test_numeric_override_in_the_files_unit_and_with_a_unit(thesis):
+    assert load_parameters("thesis", {"cylinder2.supply_pressure": 25}).values["cyl2.supply_pressure"] == 25e6
+    assert load_parameters("thesis", {"cylinder2.supply_pressure": "250 bar"}).values[
+        "cyl2.supply_pressure"] == pytest.approx(25e6)
+
+
+@pytest.mark.parametrize("key, value, fragment", [
+    ("cylinder2.q_lower", 80, "cylinder2.q_lower"),
+    ("link1.inner_radius", 2.0, "link1.inner_radius"),
+    ("cylinder2.rod_area_ratio", 1.2, "cylinder2.rod_area_ratio"),
+    ("joint2.a", "ten", "joint2.a"),
+    ("hydraulics.bulk_modulus", -7e8, "hydraulics.bulk_modulus"),
+    ("cylinder2.supply_pressure", "30 furlongs", "unit"),
+    ("cylinder2.supply_presure", 30, "did you mean"),
+    ("nosuch.key", 1, "nosuch.key"),
+    ("link2.plate_thickness", 0.5, "link2.plate_thickness"),
+    ("cylinder3.q_upper", 60, "cylinder3.q_upper"),
+])
+def test_bad_parameter_is_named_with_what_is_allowed(key, value, fragment):
+    with pytest.raises(InputError) as error:
+        load_parameters("thesis", {key: value})
+    assert fragment in str(error.value)
+    assert "expected" in str(error.value)

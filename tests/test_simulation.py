@@ -1,0 +1,124 @@
+"""The hybrid simulator: energy, the piston latch, event location, step API, runtime isolation."""
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from cranesim.runtime.compiled_model import load_model
+from cranesim.runtime.scenario import load_scenario
+from cranesim.runtime.simulator import Simulator
+
+
+def test_energy_conserved_without_friction(simulate):
+    result = simulate("thesis-7.2-1", {"crane.friction_decay_ratio": 1.0, "simulation.duration": 10,
+                                       "simulation.dt": 0.001, "simulation.output_interval": 0.01},
+                      integrator="rk4")
+    energy = result["mechanical_energy"]
+    drift = np.ptp(energy)
+    exchanged = 1e6 * np.ptp(result["z_boom_tip"])  # the 1 MN tip load's work over the swing, about 30 MJ
+    assert drift / exchanged < 1e-6, drift / exchanged
+    assert np.ptp(result["q2"]) > 1.0  # the crane did swing: the check is not vacuous
+
+
+def test_energy_decreases_with_friction(simulate):
+    result = simulate("thesis-7.2-1", {"simulation.duration": 20})
+    steps = np.diff(result["mechanical_energy"])
+    assert steps.max() <= 1e-3
+    assert result["mechanical_energy"][-1] < result["mechanical_energy"][0] - 1e6
+
+
+LATCH_SCENARIO = """
+name = "latch"
+[model]
+modules = ["crane", "hydraulics"]
+[simulation]
+duration = 24
+dt = 0.01
+[initial]
+q = { value = [0, 62, -130], unit = "deg" }
+[inputs]
+spool_cmd_j2 = [ { t = 1, value = 1.0 }, { t = 12, value = 0.0 }, { t = 14, value = 0.6 },
+                 { t = 16, value = 0.3, ramp = 1.0 }, { t = 18, value = -1.0 } ]
+"""
+
+
+@pytest.fixture(scope="module")
+def latch_run(tmp_path_factory):
+    path = tmp_path_factory.mktemp("latch") / "latch.toml"
+    path.write_text(LATCH_SCENARIO)
+    scenario = load_scenario(str(path))
+    return Simulator(load_model(scenario.description), scenario).run()
+
+
+def test_latch_released_only_by_an_opposite_command(latch_run):
+    events = [(round(e["t"], 3), e["event"]) for e in latch_run.events]
+    assert events[0][1] == "piston j2 enters the extended-end buffer" and 1 < events[0][0] < 12
+    releases = [t for t, name in events if "released" in name]
+    assert releases == [18.0]  # zero (12 s), a same-direction command (14 s) and a ramp (16 s) do not release
+    held = (latch_run.t > events[0][0] + 0.01) & (latch_run.t < 18)
+    assert np.all(latch_run["spool_ref_j2"][held] == 0.0)
+    assert np.all(latch_run["latch_j2"][held] == 1.0)
+    after = latch_run.t > 18.5
+    assert latch_run["spool_ref_j2"][after].min() == -1.0
+    assert latch_run["v_p_j2"][after].mean() < -0.05  # and it moves away from the end
+
+
+def test_buffer_entry_located_precisely(latch_run):
+    t_event = latch_run.events[0]["t"]
+    # the guard (distance into the buffer) is zero at the event to the event tolerance x speed
+    scenario = load_scenario("thesis-7.3-1")
+    model = load_model(scenario.description)
+    sim = Simulator(model, scenario)
+    assert t_event % 0.01 not in (0.0,)  # located between grid points, not snapped to one
+    speed = np.interp(t_event, latch_run.t, latch_run["v_p_j2"])
+    x_at = np.interp(t_event, latch_run.t, latch_run["x_p_j2"])
+    stroke = sim.p[[e["offset"] for e in model.meta["params"] if e["name"] == "cyl2.stroke"][0]]
+    buffer = scenario.parameters.values["cyl2.buffer_length"]
+    assert abs(x_at - (stroke - buffer)) < abs(speed) * 0.05 + 1e-4  # output grid is 50 ms
+
+
+def test_step_api_matches_the_compiled_run(hydraulic_model, hydraulic_scenario):
+    sim = Simulator(hydraulic_model, hydraulic_scenario)
+    x0 = sim.initial_state()
+    u = sim.inputs(np.array([0.0]))[0].copy()
+    u[hydraulic_model.input_names.index("spool_cmd_j2")] = 0.5
+    stepper = hydraulic_model.stepper(sim.p, sim.mode, "bs3")
+    stepper.x[:] = x0
+    stepper.u[:] = u
+    for _ in range(100):
+        out = stepper.step(stepper.x, stepper.u, 0.01)
+    assert out is stepper.x
+    x = x0.copy()
+    table = np.tile(u, (301, 1))
+    status, done = hydraulic_model.run(x, np.zeros_like(x), sim.p, sim.mode, table, 100, 0.01, 1, 1 << 62, 0,
+                                       np.ones(hydraulic_model.nz), np.zeros((1, hydraulic_model.ny)),
+                                       np.zeros(hydraulic_model.nz))
+    assert (status, done) == (0, 100)
+    assert np.array_equal(x, stepper.x)
+    assert stepper.x[hydraulic_model.state_names.index("spool_j2")] == pytest.approx(0.5, abs=1e-3)
+
+
+def test_simulating_imports_neither_casadi_nor_the_generator():
+    code = textwrap.dedent("""
+        import sys
+        from cranesim.runtime.compiled_model import load_model
+        from cranesim.runtime.scenario import load_scenario
+        from cranesim.runtime.simulator import Simulator
+        s = load_scenario("thesis-7.3-1")
+        Simulator(load_model(s.description, regenerate=False), s).run()
+        bad = [m for m in sys.modules if m.startswith("casadi") or m in ("cranesim.modelgen.build",
+               "cranesim.modelgen.assemble")]
+        print(",".join(bad))
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""
+
+
+def test_outputs_on_the_output_grid(hydraulic_model, hydraulic_scenario):
+    result = Simulator(hydraulic_model, hydraulic_scenario).run()
+    assert len(result.t) == 60 / 0.05 + 1
+    assert np.allclose(np.diff(result.t), 0.05)
+    assert np.all(np.isfinite(result.y))
+    assert result.stats["rhs_evals"] >= 3 * 6000
