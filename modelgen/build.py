@@ -31,7 +31,7 @@ from . import MODELGEN_VERSION
 from .assemble import assemble
 from .fingerprint import SOURCE_DIR, canonical_json, library_name, model_status, source_fingerprint, toolchain
 
-FUNCTION_ORDER = ("ode", "out", "guards", "init", "jac")
+FUNCTION_ORDER = ("ode", "out", "guards", "init", "jac", "reset")
 
 
 class BuildError(RuntimeError):
@@ -81,10 +81,11 @@ def _locked(directory: Path):
 def render_model(description: dict) -> tuple[dict[str, str], dict]:
     """(files, meta): the generated sources by file name and the model.json content."""
     tools = toolchain()
-    builder = assemble(description)
-    functions = builder.functions()
+    builder, close = assemble(description)
+    functions = builder.functions(close)
     sizes = {"NX": len(builder.states), "NU": len(builder.inputs), "NP": sum(c.size for c in builder.params),
-             "NM": len(builder.modes), "NY": len(builder.outputs), "NZ": len(builder.guards)}
+             "NM": len(builder.modes), "NY": len(builder.outputs), "NZ": len(builder.guards),
+             "NR": len(builder.resets)}
     with tempfile.TemporaryDirectory() as tmp:
         generator = ca.CodeGenerator("model.c", {"with_header": True, "casadi_int": "long long"})
         for key in FUNCTION_ORDER:
@@ -113,6 +114,7 @@ def render_model(description: dict) -> tuple[dict[str, str], dict]:
         "outputs": [asdict(c) for c in builder.outputs],
         "guards": [asdict(c) for c in builder.guards],
         "transitions": builder.transitions,
+        "resets": builder.resets,
         "terminations": builder.terminations,
     }
     return files, meta

@@ -21,8 +21,10 @@
 #endif
 
 #define MAX_INT(a, b) ((a) > (b) ? (a) : (b))
-#define WORK_REAL MAX_INT(MAX_INT(ODE_SZ_W, OUT_SZ_W), MAX_INT(MAX_INT(GUARDS_SZ_W, INIT_SZ_W), JAC_SZ_W))
-#define WORK_INT MAX_INT(MAX_INT(ODE_SZ_IW, OUT_SZ_IW), MAX_INT(MAX_INT(GUARDS_SZ_IW, INIT_SZ_IW), JAC_SZ_IW))
+#define WORK_REAL MAX_INT(MAX_INT(MAX_INT(ODE_SZ_W, OUT_SZ_W), MAX_INT(GUARDS_SZ_W, INIT_SZ_W)), \
+                          MAX_INT(JAC_SZ_W, RESET_SZ_W))
+#define WORK_INT MAX_INT(MAX_INT(MAX_INT(ODE_SZ_IW, OUT_SZ_IW), MAX_INT(GUARDS_SZ_IW, INIT_SZ_IW)), \
+                         MAX_INT(JAC_SZ_IW, RESET_SZ_IW))
 
 enum { EVAL_ODE = 0, EVAL_OUT = 1, EVAL_GUARDS = 2, EVAL_INIT = 3, EVAL_JAC = 4 };
 enum { RUN_DONE = 0, RUN_GUARD = 1, RUN_NONFINITE = 2, RUN_EVAL_ERROR = -1, RUN_BAD_ARGUMENT = -2 };
@@ -30,9 +32,9 @@ enum { RUN_DONE = 0, RUN_GUARD = 1, RUN_NONFINITE = 2, RUN_EVAL_ERROR = -1, RUN_
 const char *cranesim_hash(void) { return CRANESIM_HASH; }
 const char *cranesim_model_name(void) { return CRANESIM_MODEL_NAME; }
 
-/* nx, nu, np, nm, ny, nz, jacobian non-zeros: checked against model.json at load time. */
+/* nx, nu, np, nm, ny, nz, jacobian non-zeros, resets: checked against model.json at load time. */
 void cranesim_dims(long long *out) {
-    out[0] = NX; out[1] = NU; out[2] = NP; out[3] = NM; out[4] = NY; out[5] = NZ; out[6] = JAC_NNZ;
+    out[0] = NX; out[1] = NU; out[2] = NP; out[3] = NM; out[4] = NY; out[5] = NZ; out[6] = JAC_NNZ; out[7] = NR;
 }
 
 static int eval(int which, const double *x, const double *u, const double *p, const double *m, double *res) {
@@ -52,6 +54,16 @@ static int eval(int which, const double *x, const double *u, const double *p, co
 
 int cranesim_eval(int which, const double *x, const double *u, const double *p, const double *m, double *res) {
     return eval(which, x, u, p, m, res);
+}
+
+/* The state after a transition: flags[k] != 0 applies the model's k-th named reset. */
+int cranesim_reset(const double *x, const double *u, const double *p, const double *m, const double *flags,
+                   double *res) {
+    const casadi_real *arg[MAX_INT(5, 8)] = {x, u, p, m, flags};
+    casadi_real *out[MAX_INT(1, 8)] = {res};
+    casadi_int iw[WORK_INT + 1];
+    casadi_real w[WORK_REAL + 1];
+    return cs_reset(arg, out, iw, w, 0);
 }
 
 /* One step from x (overwritten); u0, uh, u34, u1: inputs at t, t + h/2, t + 3h/4, t + h. */

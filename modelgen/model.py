@@ -5,11 +5,16 @@ Contract:
     x' = ode(x, u, p, m)      states x, inputs u, numeric parameters p, discrete modes m
     y  = out(x, u, p, m)      named output channels
     z  = guards(x, u, p, m)   a sign change of z_k stops integration for the event logic
-    x0 = init(x, u, p, m)     consistent initial state (e.g. equilibrium chamber pressures)
+    x0 = init(x, u, p, m)     consistent initial state (e.g. equilibrium chamber pressures);
+                              the runtime applies it until x0 no longer changes
+    x+ = reset(x, u, p, m, r) state after a transition; r flags which named resets apply
+                              (landing on the deck, brake holding, brake release)
 
 Events are data: a transition sets mode m_j from one value to another when each listed guard
-has the listed sign (level-triggered, so that event iteration is a fixed-point loop); a
-termination stops the run with a message when its guard has the listed sign.
+has the listed sign (+1, -1, or 0 for exactly zero; level-triggered, so that event iteration is
+a fixed-point loop) and names the resets it applies; a termination stops the run with a
+message when its guard has the listed sign. Expressions may hold placeholders of quantities
+exchanged between modules and unknown accelerations; functions(close) substitutes them.
 """
 from __future__ import annotations
 
@@ -47,6 +52,9 @@ class HybridModelBuilder:
     _y: list = field(default_factory=list)
     _z: list = field(default_factory=list)
     _init: dict = field(default_factory=dict)
+    _static_init: set = field(default_factory=set)
+    resets: list[str] = field(default_factory=list)
+    _resets: dict = field(default_factory=dict)
 
     def state(self, name: str, unit: str, description: str = "") -> ca.SX:
         self.states.append(Channel(name, unit, description))
@@ -76,9 +84,20 @@ class HybridModelBuilder:
     def derivative(self, state: ca.SX, expression) -> None:
         self._xdot[state.name()] = expression
 
-    def initial(self, state: ca.SX, expression) -> None:
-        """Expression for the consistent initial value of a state (others keep their value)."""
+    def initial(self, state: ca.SX, expression, static: bool = False) -> None:
+        """Expression for the consistent initial value of a state (others keep their value).
+
+        static: evaluate with all accelerations zero (equilibrium), not the dynamic ones.
+        """
         self._init[state.name()] = expression
+        if static:
+            self._static_init.add(state.name())
+
+    def reset(self, name: str, state: ca.SX, expression) -> None:
+        """Named reset: after a transition that lists `name`, `state` takes `expression`."""
+        if name not in self.resets:
+            self.resets.append(name)
+        self._resets.setdefault(name, {})[state.name()] = expression
 
     def output(self, name: str, unit: str, expression, description: str = "") -> None:
         self.outputs.append(Channel(name, unit, description))
@@ -89,26 +108,39 @@ class HybridModelBuilder:
         self._z.append(expression)
         return len(self._z) - 1
 
-    def transition(self, name: str, mode: str, source: int, target: int, when: dict[str, int]) -> None:
-        self.transitions.append({"name": name, "mode": mode, "from": source, "to": target, "when": when})
+    def transition(self, name: str, mode: str, source: int, target: int, when: dict[str, int],
+                   resets: tuple[str, ...] = ()) -> None:
+        self.transitions.append({"name": name, "mode": mode, "from": source, "to": target, "when": when,
+                                 "resets": list(resets)})
 
     def termination(self, guard: str, sign: int, message: str) -> None:
         self.terminations.append({"guard": guard, "sign": sign, "message": message})
 
-    def functions(self) -> dict[str, ca.Function]:
+    def functions(self, close=lambda expression, static=False: expression) -> dict[str, ca.Function]:
         x, u, m = ca.vertcat(*self._x), ca.vertcat(*self._u), ca.vertcat(*self._m)
         p = ca.vertcat(*self._p.values())
         missing = [s.name() for s in self._x if s.name() not in self._xdot]
         if missing:
             raise ValueError(f"model {self.name}: no derivative for states {missing}")
-        xdot = ca.vertcat(*[self._xdot[s.name()] for s in self._x])
-        x0 = ca.vertcat(*[self._init.get(s.name(), s) for s in self._x])
+        xdot = close(ca.vertcat(*[self._xdot[s.name()] for s in self._x]))
+        x0 = ca.vertcat(*[close(self._init[s.name()], s.name() in self._static_init) if s.name() in self._init
+                          else s for s in self._x])
+        r = ca.SX.sym("r", len(self.resets))
+        x_reset = []
+        for s in self._x:
+            value = s
+            for k, name in enumerate(self.resets):
+                if s.name() in self._resets[name]:
+                    value = ca.if_else(r[k] > 0.5, close(self._resets[name][s.name()]), value)
+            x_reset.append(value)
         args, names = [x, u, p, m], ["x", "u", "p", "m"]
-        options = {"cse": True}  # common subexpressions across the RNE passes of crba and the bias
+        options = {"cse": True}  # common subexpressions across the RNE passes and the coupled solve
         return {
             "ode": ca.Function("cs_ode", args, [xdot], names, ["xdot"], options),
-            "out": ca.Function("cs_out", args, [ca.vertcat(*self._y)], names, ["y"], options),
-            "guards": ca.Function("cs_guards", args, [ca.vertcat(*self._z)], names, ["z"], options),
+            "out": ca.Function("cs_out", args, [close(ca.vertcat(*self._y))], names, ["y"], options),
+            "guards": ca.Function("cs_guards", args, [close(ca.vertcat(*self._z))], names, ["z"], options),
             "init": ca.Function("cs_init", args, [x0], names, ["x0"], options),
             "jac": ca.Function("cs_jac", args, [ca.jacobian(xdot, x)], names, ["dxdot_dx"], options),
+            "reset": ca.Function("cs_reset", args + [r], [ca.vertcat(*x_reset)], names + ["r"], ["x_reset"],
+                                 options),
         }

@@ -7,6 +7,7 @@ library is missing, builds it through the one entry point cranesim.modelgen.buil
 (or, with regenerate=False, raises ModelError naming the command that fixes it).
 
     eval(kind, x, u, p, m)                 kind in ode, out, guards, init, jac
+    reset(names, x, u, p, m)               the state after the named resets of a transition
     run(x, x_prev, p, m, u_table, n, h, method, out_every, out_phase, active, y_out, z) -> (status, steps)
     Stepper.step(dt): one step of x in place with inputs u held, no allocation per call
 """
@@ -57,13 +58,15 @@ class CompiledModel:
         if baked != self.meta["hash"]:
             raise ModelError(f"{lib_path.name} was built for model hash {baked[:12]}, model.json says "
                              f"{self.meta['hash'][:12]}: run 'cranesim generate' to rebuild")
-        dims = (ctypes.c_longlong * 7)()
+        dims = (ctypes.c_longlong * 8)()
         self.lib.cranesim_dims(dims)
         sizes = self.meta["sizes"]
-        expected = [sizes[k] for k in ("NX", "NU", "NP", "NM", "NY", "NZ")] + [self.meta["jacobian_nnz"]]
+        expected = ([sizes[k] for k in ("NX", "NU", "NP", "NM", "NY", "NZ")] + [self.meta["jacobian_nnz"]]
+                    + [sizes["NR"]])
         if list(dims) != expected:
             raise ModelError(f"{lib_path.name} has sizes {list(dims)}, model.json {expected}: rebuild it")
         self.nx, self.nu, self.np, self.nm, self.ny, self.nz = expected[:6]
+        self.reset_names = list(self.meta["resets"])
         self.name = self.meta["name"]
         self.state_names = [c["name"] for c in self.meta["states"]]
         self.input_names = [c["name"] for c in self.meta["inputs"]]
@@ -77,6 +80,9 @@ class CompiledModel:
         self._run = self.lib.cranesim_run
         self._run.argtypes = [_P, _P, _P, _P, _P, _LL, ctypes.c_double, ctypes.c_int, _LL, _LL, _P, _P, _P, _P]
         self._run.restype = ctypes.c_int
+        self._reset = self.lib.cranesim_reset
+        self._reset.argtypes = [_P, _P, _P, _P, _P, _P]
+        self._reset.restype = ctypes.c_int
         self._step = self.lib.cranesim_step
         self._step.argtypes = [_P, _P, _P, _P, ctypes.c_double, ctypes.c_int]
         self._step.restype = ctypes.c_int
@@ -94,6 +100,15 @@ class CompiledModel:
         if status != 0:
             raise ModelError(f"evaluating {kind} of {self.name} failed (status {status})")
         return res[:sizes[kind]]
+
+    def reset(self, names, x, u, p, m) -> np.ndarray:
+        """The state after the named resets (a transition's 'resets')."""
+        flags = np.array([1.0 if name in names else 0.0 for name in self.reset_names] or [0.0])
+        res = np.zeros(self.nx)
+        arrays = [np.ascontiguousarray(a, dtype=float) for a in (x, u, p)] + [self._m(m), flags]
+        if self._reset(*(_address(a) for a in arrays), _address(res)) != 0:
+            raise ModelError(f"evaluating the reset of {self.name} failed")
+        return res
 
     def run(self, x, x_prev, p, m, u_table, n_steps, h, method, out_every, out_phase, active, y_out, z_now):
         """Advance x in place; see driver.c. Returns (status, steps done)."""

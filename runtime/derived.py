@@ -50,6 +50,12 @@ THESIS_PRINTED = {
     "cyl2.area_annulus": (0.31, "3.57"), "cyl3.area_annulus": (0.13, "3.57"),
     "cyl2.area_coefficient": (0.46, "3.58 (not what (3.17) gives)"), "cyl3.area_coefficient": (0.18, "3.58"),
     "cyl2.piston_mass": (1000.0, "3.59"), "cyl3.piston_mass": (344.0, "3.59"),
+    "winch.rated_power": (3.7e6, "5.38"), "winch.rated_speed": (25 * math.pi, "5.39"),
+    "winch.gear_ratio": (0.019, "5.43 (kept; see gear_ratio_formula)"),
+    "winch.gear_ratio_formula": (0.019, "5.41 inverted: v / (w_r R_d)"),
+    "winch.motor_inertia": (895.0, "5.47"), "winch.motor_damping": (60.0, "5.49"),
+    "winch.drum_mass": (3.0e3, "5.51"), "winch.drum_inertia": (983.0, "5.52"),
+    "winch.cable_along_crane": (33.8, "5.53"),
 }
 
 UNITS_OF = {"mass": "kg", "inertia": "kg m^2", "axis_inertia": "kg m^2", "viscous_friction": "N m s/rad",
@@ -57,7 +63,11 @@ UNITS_OF = {"mass": "kg", "inertia": "kg m^2", "axis_inertia": "kg m^2", "viscou
             "rod_length": "m", "stroke": "m", "area_piston": "m^2", "area_rod": "m^2", "area_annulus": "m^2",
             "area_coefficient": "m^2", "piston_mass": "kg", "mass_bare": "kg", "com": "m",
             "viscous_friction_full": "N s/m", "internal_leakage": "m^3/(s Pa)", "external_leakage": "m^3/(s Pa)",
-            "mean_volume": "m^3", "buffer_length": "m"}
+            "mean_volume": "m^3", "buffer_length": "m", "rated_power": "W", "rated_speed": "rad/s",
+            "max_speed": "rad/s", "gear_ratio": "1", "gear_ratio_formula": "1", "motor_inertia": "kg m^2",
+            "motor_damping": "N m s/rad", "drum_mass": "kg", "drum_inertia": "kg m^2", "cable_along_crane": "m",
+            "turns_per_layer": "1", "drum_capacity": "m", "volume": "m^3", "projected_area": "m^2",
+            "wave_decay": "1/m"}
 
 
 def _twist(alpha_deg: float) -> tuple[float, float]:
@@ -186,6 +196,63 @@ def _cylinder(primary: dict, j: int, hydraulics: dict):
     }
 
 
+def _payload(geometry: dict, primary: dict) -> dict:
+    """Volume, projected area and tables of the payload geometry (4.15)-(4.32)."""
+    height = primary["payload.height"]
+    length, breadth = ((height, height) if geometry["dimensions"] == "sphere"
+                       else (primary["payload.length"], primary["payload.breadth"]))
+    values = {"payload.mass": primary["payload.mass"], "payload.height": height,
+              "payload.volume": geometry["volume_factor"] * height * length * breadth,
+              "payload.projected_area": geometry["area_factor"] * length * breadth,
+              "payload.drag_coefficient": geometry["drag_coefficient"],
+              "payload.linear_damping": primary["payload.linear_damping"]}
+    for table, entries in geometry["tables"].items():
+        values[f"payload.{table}_table"] = tuple(entries)
+    return values
+
+
+def _winch(primary: dict, structure: dict) -> dict:
+    """Drive and drum parameters (5.37)-(5.55)."""
+    w = {k.split(".", 1)[1]: v for k, v in primary.items() if k.startswith("winch.")}
+    gravity = primary["crane.gravity"]
+    rated_power = w["power_factor"] * w["design_mass"] * gravity * w["design_speed"]            # (5.37)-(5.38)
+    rated_speed = w["supply_frequency"] / w["pole_pairs"]                                       # (5.39)
+    inner = w["drum_radius"] - w["drum_thickness"]
+    if inner <= 0:
+        raise InputError("winch.drum_thickness", w["drum_thickness"], f"less than drum_radius = {w['drum_radius']} m")
+    drum_mass = primary["crane.steel_density"] * math.pi * (w["drum_radius"] ** 2 - inner ** 2) * w["drum_width"]  # (5.18)
+    diameter = primary["cable.diameter"]
+    turns = math.floor(w["drum_width"] / diameter)
+    if turns < 1:
+        raise InputError("winch.drum_width", w["drum_width"], f"at least one cable diameter ({diameter} m)")
+    along_crane = sum(primary[f"joint{i}.a"] for i in range(1, len(structure["joints"]) + 1))      # (5.53)
+    layers = math.floor(w["drum_flange_layers"])
+    capacity = 2 * math.pi * turns * (layers * w["drum_radius"] + diameter * layers * (layers - 1) / 2)
+    on_drum = w["initial_cable_on_drum"]
+    free = w["cable_total"] - along_crane
+    if on_drum > min(capacity, free):
+        raise InputError("winch.initial_cable_on_drum", on_drum,
+                         f"at most {min(capacity, free):.1f} m: the drum holds {capacity:.1f} m in "
+                         f"{layers} layers and the cable beyond the crane is {free:.1f} m")
+    if on_drum >= free:
+        raise InputError("winch.initial_cable_on_drum", on_drum, f"less than {free:.1f} m (no cable left below the tip)")
+    return {
+        "winch.rated_power": rated_power, "winch.rated_speed": rated_speed,
+        "winch.max_speed": w["max_speed_factor"] * rated_speed,
+        "winch.gear_ratio": w["gear_ratio"],
+        "winch.gear_ratio_formula": w["design_speed"] / (rated_speed * w["drum_radius"]),
+        "winch.motor_inertia": rated_power / rated_speed ** 2 * w["acceleration_time"],        # (5.46)
+        "winch.motor_damping": w["friction_loss_fraction"] * rated_power / rated_speed ** 2,   # (5.48)-(5.49)
+        "winch.drum_mass": drum_mass,
+        "winch.drum_inertia": 0.5 * drum_mass * (w["drum_radius"] ** 2 + inner ** 2),          # (5.19)
+        "winch.drum_radius": w["drum_radius"], "winch.drum_width": w["drum_width"],
+        "winch.turns_per_layer": float(turns), "winch.drum_capacity": capacity,
+        "winch.cable_total": w["cable_total"], "winch.cable_along_crane": along_crane,
+        "winch.brake_torque": w["brake_torque"], "winch.brake_holding_torque": w["brake_holding_torque"],
+        "winch.initial_cable_on_drum": on_drum,
+    }
+
+
 def derive(structure: dict, primary: dict) -> tuple[dict, list]:
     n = len(structure["joints"])
     values: dict = {
@@ -226,10 +293,24 @@ def derive(structure: dict, primary: dict) -> tuple[dict, list]:
         values[f"joint{i}.axis_inertia"] = j_axis
         values[f"joint{i}.viscous_friction"] = j_axis * decay                                # (2.89)
 
+    if "payload" in structure:
+        values.update(_payload(structure["payload"], primary))
+    if "winch.gear_ratio" in primary:
+        values.update(_winch(primary, structure))
+    for key in ("cable.diameter", "cable.area", "cable.mass_per_length", "cable.youngs_modulus", "cable.damping_ratio",
+                "speed_control.natural_frequency", "speed_control.antiwindup_gain", "speed_control.ct_gain",
+                "hydrodynamics.water_density"):
+        if key in primary:
+            values[key] = primary[key]
+    if "hydrodynamics.wave_decay_alpha" in primary:
+        values["hydrodynamics.wave_decay"] = (primary["hydrodynamics.wave_decay_alpha"]
+                                              / primary["hydrodynamics.wave_decay_height"])   # (4.8)
+
     report = []
     for name, value in values.items():
         field_name = name.split(".", 1)[1]
-        if field_name not in UNITS_OF or name.startswith("crane."):
+        if field_name not in UNITS_OF or name.startswith(("crane.", "hydraulics.")) or isinstance(value, tuple) \
+                and field_name not in ("inertia", "com"):
             continue
         printed, eq = THESIS_PRINTED.get(name, (None, ""))
         shown = [float(v) for v in value[:3]] if field_name in ("inertia", "com") else float(value)

@@ -25,6 +25,9 @@ from .errors import InputError
 from .units import UNITS, parse_quantity, to_si
 
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
+GEOMETRY_DIR = Path(__file__).resolve().parent / "geometries"
+OPTIONAL_SECTIONS = ("payload", "cable", "hydrodynamics", "winch", "speed_control")
+GEOMETRY_TABLES = ("volume", "added_mass", "slamming")
 
 POSITIVE, NONNEGATIVE, ANY, FRACTION, OPEN_FRACTION = "> 0", ">= 0", "any", "in (0, 1]", "in (0, 1)"
 
@@ -54,6 +57,34 @@ SCHEMA: dict[str, dict[str, tuple[str, str, int]]] = {
         "spool_natural_frequency": ("frequency", POSITIVE, 1),
         "spool_damping_ratio": ("dimensionless", POSITIVE, 1),
         "rod_density_factor": ("dimensionless", FRACTION, 1),
+    },
+    "payload": {
+        "mass": ("mass", POSITIVE, 1), "height": ("length", POSITIVE, 1), "length": ("length", POSITIVE, 1),
+        "breadth": ("length", POSITIVE, 1), "linear_damping": ("linear_damping", NONNEGATIVE, 1),
+    },
+    "cable": {
+        "diameter": ("length", POSITIVE, 1), "area": ("area", POSITIVE, 1),
+        "mass_per_length": ("linear_density", POSITIVE, 1), "youngs_modulus": ("pressure", POSITIVE, 1),
+        "minimum_breaking_load": ("force", POSITIVE, 1), "damping_ratio": ("dimensionless", NONNEGATIVE, 1),
+    },
+    "hydrodynamics": {
+        "water_density": ("density", POSITIVE, 1), "wave_decay_alpha": ("dimensionless", NONNEGATIVE, 1),
+        "wave_decay_height": ("length", POSITIVE, 1),
+    },
+    "winch": {
+        "design_mass": ("mass", POSITIVE, 1), "design_speed": ("speed", POSITIVE, 1),
+        "power_factor": ("dimensionless", POSITIVE, 1), "supply_frequency": ("frequency", POSITIVE, 1),
+        "pole_pairs": ("dimensionless", POSITIVE, 1), "max_speed_factor": ("dimensionless", POSITIVE, 1),
+        "gear_ratio": ("dimensionless", FRACTION, 1), "acceleration_time": ("time", POSITIVE, 1),
+        "friction_loss_fraction": ("dimensionless", NONNEGATIVE, 1), "drum_radius": ("length", POSITIVE, 1),
+        "drum_thickness": ("length", POSITIVE, 1), "drum_width": ("length", POSITIVE, 1),
+        "drum_flange_layers": ("dimensionless", POSITIVE, 1), "cable_total": ("length", POSITIVE, 1),
+        "brake_torque": ("torque", POSITIVE, 1), "brake_holding_torque": ("torque", POSITIVE, 1),
+        "initial_cable_on_drum": ("length", NONNEGATIVE, 1),
+    },
+    "speed_control": {
+        "natural_frequency": ("frequency", POSITIVE, 1), "antiwindup_gain": ("rate", NONNEGATIVE, 1),
+        "ct_gain": ("dimensionless", NONNEGATIVE, 1),
     },
     "cylinder": {
         "supply_pressure": ("pressure", POSITIVE, 1), "return_pressure": ("pressure", NONNEGATIVE, 1),
@@ -202,6 +233,45 @@ def _structure(raw: dict) -> dict:
             "hydraulic_joints": sorted(hydraulic)}
 
 
+def load_geometry(name_or_path: str, base: Path) -> dict:
+    """A payload geometry file: factors, drag coefficient and the three tables in h~ (4.4)."""
+    key = "payload.geometry"
+    if not isinstance(name_or_path, str):
+        raise InputError(key, name_or_path, "a geometry name (sphere, box) or a .toml path")
+    path = Path(name_or_path)
+    if path.suffix != ".toml":
+        path = GEOMETRY_DIR / f"{name_or_path}.toml"
+    elif not path.is_absolute():
+        path = base / path if (base / path).exists() else path
+    if not path.exists():
+        shipped = ", ".join(sorted(p.stem for p in GEOMETRY_DIR.glob("*.toml")))
+        raise InputError(key, name_or_path, f"a shipped geometry ({shipped}) or a .toml file")
+    raw = read_toml(path, key)
+    geometry = {"name": path.stem, "tables": {}, "breakpoints": {}}
+    for factor in ("volume_factor", "area_factor", "drag_coefficient"):
+        value = raw.get(factor)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+            raise InputError(f"{path.name}: {factor}", value, "a number > 0")
+        geometry[factor] = float(value)
+    geometry["dimensions"] = raw.get("dimensions", "box")
+    if geometry["dimensions"] not in ("sphere", "box"):
+        raise InputError(f"{path.name}: dimensions", geometry["dimensions"], "sphere or box")
+    for table in GEOMETRY_TABLES:
+        entry = raw.get(table)
+        where = f"{path.name}: [{table}]"
+        if not isinstance(entry, dict) or "h" not in entry or "value" not in entry:
+            raise InputError(where, entry, "a table with lists h (relative submergence) and value", what="table")
+        h, value = entry["h"], entry["value"]
+        if (not isinstance(h, list) or not isinstance(value, list) or len(h) != len(value) or len(h) < 2
+                or any(not isinstance(v, (int, float)) or isinstance(v, bool) for v in h + value)):
+            raise InputError(where, entry, "lists h and value of equal length (at least 2) of numbers", what="table")
+        if any(b >= c for b, c in zip(h, h[1:])) or h[0] != 0:
+            raise InputError(f"{where}.h", h, "strictly increasing, from 0")
+        geometry["breakpoints"][table] = [float(v) for v in h]
+        geometry["tables"][table] = [float(v) for v in value]
+    return geometry
+
+
 def load_parameters(preset: str = "thesis", overrides: dict | None = None) -> Parameters:
     path = preset_path(preset)
     raw = read_toml(path, "parameters.preset")
@@ -215,17 +285,18 @@ def load_parameters(preset: str = "thesis", overrides: dict | None = None) -> Pa
     for section in required:
         if not isinstance(raw.get(section), dict):
             raise InputError(section, None, f"a [{section}] table in {path.name}", what="section")
+    allowed = required + [s for s in OPTIONAL_SECTIONS if isinstance(raw.get(s), dict)]
     primary = {}
     for section, table in raw.items():
-        if section == "structure" or (section not in required):
+        if section == "structure" or (section not in allowed):
             if section != "structure":
-                raise InputError(section, "", f"one of the sections this crane uses: {', '.join(required)}",
+                raise InputError(section, "", f"one of the sections this crane uses: {', '.join(allowed)}",
                                  what="section")
             continue
         schema = _section_schema(section, table)
         for key, entry in table.items():
-            if section.startswith("link") and key == "shape":
-                primary[f"{section}.shape"] = entry
+            if (section.startswith("link") and key == "shape") or (section == "payload" and key == "geometry"):
+                primary[f"{section}.{key}"] = entry
                 continue
             if key not in schema:
                 close = difflib.get_close_matches(key, schema, n=3)
@@ -236,5 +307,7 @@ def load_parameters(preset: str = "thesis", overrides: dict | None = None) -> Pa
         missing = [k for k in schema if f"{section}.{k}" not in primary]
         if missing:
             raise InputError(f"{section}.{missing[0]}", None, f"a value (required in [{section}])", what="missing")
+    if "payload.geometry" in primary:
+        structure["payload"] = load_geometry(primary["payload.geometry"], path.parent)
     values, report = derive(structure, primary)
     return Parameters(structure, primary, values, report, str(path))

@@ -1,8 +1,8 @@
 """Figures like the thesis's (Ch. 7): joint angles, pistons and spools, chamber pressures, energy.
 
 Contract: plot_result(result, scenario, directory) -> list of PNG paths. Each figure is drawn
-only when the model has its channels; angles are shown in degrees, pressures in MPa, forces
-in kN, as the thesis plots them.
+only when the model has its channels (crane, cylinders, winch, payload); angles are shown in
+degrees, pressures in MPa, forces in kN, speeds relative to rated, as the thesis plots them.
 """
 from __future__ import annotations
 
@@ -37,52 +37,48 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def plot_result(result: Result, scenario: Scenario, directory: Path) -> list[Path]:
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    names = set(result.names)
-    title = f"{scenario.name}: {scenario.title}"
-    paths = []
-    joints = sorted(n for n in names if n[0] == "q" and n[1:].isdigit())
-
+def _joint_angles(result, scenario, title, directory):
+    joints = sorted(n for n in result.names if n[0] == "q" and n[1:].isdigit())
     fig, axes = _figure(len(joints), title)
     for ax, name in zip(axes, joints):
         ax.plot(result.t, [math.degrees(v) for v in result[name]], lw=1.2)
         ax.set_ylabel(f"{name} [deg]")
         ax.grid(alpha=0.3)
         _event_lines(ax, result)
-    paths.append(_save(fig, directory / "joint_angles.png"))
+    return _save(fig, directory / "joint_angles.png")
 
-    cylinders = sorted(n.split("_j")[1] for n in names if n.startswith("x_p_j"))
-    if cylinders:
-        fig, axes = _figure(2 * len(cylinders), title)
-        for k, j in enumerate(cylinders):
-            ax = axes[2 * k]
-            ax.plot(result.t, result[f"x_p_j{j}"], lw=1.2, label="piston")
-            ax.set_ylabel(f"x_p joint {j} [m]")
-            ax.grid(alpha=0.3)
-            _event_lines(ax, result)
-            ax = axes[2 * k + 1]
-            ax.plot(result.t, result[f"spool_j{j}"], lw=1.2, label="spool")
-            ax.plot(result.t, result[f"spool_ref_j{j}"], lw=0.8, ls="--", label="reference after latch")
-            ax.set_ylabel(f"spool joint {j} [-]")
-            ax.legend(fontsize=7, loc="upper right")
-            ax.grid(alpha=0.3)
-        paths.append(_save(fig, directory / "pistons.png"))
 
-        fig, axes = _figure(len(cylinders), title)
-        for ax, j in zip(axes, cylinders):
-            ax.plot(result.t, result[f"p1_j{j}"] / 1e6, lw=1.0, label="chamber 1 (piston side)")
-            ax.plot(result.t, result[f"p2_j{j}"] / 1e6, lw=1.0, label="chamber 2 (rod side)")
-            supply = scenario.parameters.values.get(f"cyl{j}.supply_pressure")
-            if supply:
-                ax.axhline(supply / 1e6, color="k", lw=0.6, ls=":", label="supply pressure")
-            ax.set_ylabel(f"joint {j} [MPa]")
-            ax.legend(fontsize=7, loc="upper right")
-            ax.grid(alpha=0.3)
-            _event_lines(ax, result)
-        paths.append(_save(fig, directory / "pressures.png"))
+def _cylinders(result, scenario, title, directory):
+    cylinders = sorted(n.split("_j")[1] for n in result.names if n.startswith("x_p_j"))
+    fig, axes = _figure(2 * len(cylinders), title)
+    for k, j in enumerate(cylinders):
+        ax = axes[2 * k]
+        ax.plot(result.t, result[f"x_p_j{j}"], lw=1.2, label="piston")
+        ax.set_ylabel(f"x_p joint {j} [m]")
+        ax.grid(alpha=0.3)
+        _event_lines(ax, result)
+        ax = axes[2 * k + 1]
+        ax.plot(result.t, result[f"spool_j{j}"], lw=1.2, label="spool")
+        ax.plot(result.t, result[f"spool_ref_j{j}"], lw=0.8, ls="--", label="reference after latch")
+        ax.set_ylabel(f"spool joint {j} [-]")
+        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.3)
+    paths = [_save(fig, directory / "pistons.png")]
+    fig, axes = _figure(len(cylinders), title)
+    for ax, j in zip(axes, cylinders):
+        ax.plot(result.t, result[f"p1_j{j}"] / 1e6, lw=1.0, label="chamber 1 (piston side)")
+        ax.plot(result.t, result[f"p2_j{j}"] / 1e6, lw=1.0, label="chamber 2 (rod side)")
+        supply = scenario.parameters.values.get(f"cyl{j}.supply_pressure")
+        if supply:
+            ax.axhline(supply / 1e6, color="k", lw=0.6, ls=":", label="supply pressure")
+        ax.set_ylabel(f"joint {j} [MPa]")
+        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.3)
+        _event_lines(ax, result)
+    return paths + [_save(fig, directory / "pressures.png")]
 
+
+def _crane_loads(result, scenario, title, directory):
     fig, axes = _figure(3, title)
     axes[0].plot(result.t, result["z_boom_tip"], lw=1.2)
     axes[0].set_ylabel("boom tip height [m]")
@@ -92,8 +88,7 @@ def plot_result(result: Result, scenario: Scenario, directory: Path) -> list[Pat
     axes[2].set_ylabel("mech. energy [MJ]")
     for ax in axes:
         ax.grid(alpha=0.3)
-    paths.append(_save(fig, directory / "boom_tip_energy.png"))
-
+    paths = [_save(fig, directory / "boom_tip_energy.png")]
     fig, axes = _figure(2, title)
     for axis in "xyz":
         axes[0].plot(result.t, result[f"base_force_{axis}"] / 1e3, lw=1.0, label=axis)
@@ -103,5 +98,70 @@ def plot_result(result: Result, scenario: Scenario, directory: Path) -> list[Pat
     for ax in axes:
         ax.legend(fontsize=7, loc="upper right")
         ax.grid(alpha=0.3)
-    paths.append(_save(fig, directory / "base_reaction.png"))
+    return paths + [_save(fig, directory / "base_reaction.png")]
+
+
+def _winch(result, scenario, title, directory):
+    fig, axes = _figure(4, title)
+    rated = scenario.parameters.values.get("winch.rated_speed", 1.0)
+    axes[0].plot(result.t, result["motor_speed"] / rated, lw=1.2, label="motor speed")
+    axes[0].plot(result.t, result["motor_speed_ref"] / rated, lw=0.8, ls="--", label="reference")
+    axes[0].set_ylabel("speed / rated [-]")
+    axes[0].legend(fontsize=7, loc="upper right")
+    axes[1].plot(result.t, result["motor_torque"] / 1e3, lw=1.2, label="motor torque")
+    axes[1].plot(result.t, result["torque_limit"] / 1e3, lw=0.6, color="k", ls=":", label="limit")
+    axes[1].plot(result.t, -result["torque_limit"] / 1e3, lw=0.6, color="k", ls=":")
+    axes[1].plot(result.t, result["brake_torque"] / 1e3, lw=0.8, label="brake")
+    axes[1].set_ylabel("torque [kN m]")
+    axes[1].legend(fontsize=7, loc="upper right")
+    axes[2].plot(result.t, result["hc_ref"] / rated, lw=1.0, label="HC")
+    axes[2].plot(result.t, result["ct_ref"] / rated, lw=1.0, label="CT")
+    axes[2].plot(result.t, result["speed_cmd"] / rated, lw=1.0, label="operator")
+    axes[2].set_ylabel("references / rated [-]")
+    axes[2].legend(fontsize=7, loc="upper right")
+    axes[3].plot(result.t, result["paid_out_length"], lw=1.2)
+    axes[3].set_ylabel("paid-out cable [m]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        _event_lines(ax, result)
+    return [_save(fig, directory / "winch.png")]
+
+
+def _payload(result, scenario, title, directory):
+    fig, axes = _figure(4, title)
+    axes[0].plot(result.t, result["z_payload"], lw=1.2, label="load (top)")
+    axes[0].plot(result.t, result["surface_z"] + scenario.parameters.values["payload.height"], lw=0.8, ls="--",
+                 label="surface + H_l")
+    axes[0].plot(result.t, result["wave_z"], lw=0.8, label="wave")
+    axes[0].set_ylabel("height [m]")
+    axes[0].legend(fontsize=7, loc="upper right")
+    axes[1].plot(result.t, result["cable_elongation"] * 1e3, lw=1.0)
+    axes[1].set_ylabel("cable elongation [mm]")
+    axes[2].plot(result.t, result["daf_hook"], lw=1.0, label="DAF hook")
+    axes[2].plot(result.t, result["daf_boom"], lw=0.8, label="DAF boom tip")
+    axes[2].set_ylabel("DAF [-]")
+    axes[2].legend(fontsize=7, loc="upper right")
+    for name in ("slamming", "froude_krylov", "buoyancy", "damping"):
+        axes[3].plot(result.t, result[f"hydro_{name}"] / 1e3, lw=0.9, label=name)
+    axes[3].set_ylabel("hydrodynamic [kN]")
+    axes[3].legend(fontsize=7, loc="upper right")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        _event_lines(ax, result)
+    return [_save(fig, directory / "payload.png")]
+
+
+FIGURES = (("q1", _joint_angles), ("x_p_j2", _cylinders), ("mechanical_energy", _crane_loads),
+           ("motor_speed", _winch), ("z_payload", _payload))
+
+
+def plot_result(result: Result, scenario: Scenario, directory: Path) -> list[Path]:
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    title = f"{scenario.name}: {scenario.title}"
+    paths = []
+    for channel, draw in FIGURES:
+        if channel in result.names:
+            drawn = draw(result, scenario, title, directory)
+            paths += drawn if isinstance(drawn, list) else [drawn]
     return paths

@@ -6,10 +6,13 @@ Contract: load_scenario(name_or_path, overrides) -> Scenario. A scenario is a TO
     [model]       modules = ["crane", "hydraulics"], optional name of the generated model
     [parameters]  preset = "thesis"; [parameters.set] "cylinder2.leakage_factor" = 0.99
     [simulation]  duration [s], dt [s], integrator ("bs3" | "rk4"), output_interval [s]
-    [initial]     q, dq = { value = [...], unit = "deg" | "rad", ... }
+    [initial]     q, dq = { value = [...], unit = "deg" | "rad", ... }; cable_on_drum [m]
     [inputs]      channel = number | { value, unit } | { unit, schedule = [ {t, value, ramp | smooth} ] }
     [vessel]      roll/pitch/yaw/surge/sway/heave = number | { value | offset, amplitude, frequency
                   [rad/s] | period [s], phase [deg], unit }
+    [boom_tip], [surface], [waves]   prescribed vertical motions (z up) of the boom tip (without
+                  a crane module), of the deck or seabed under the load, and the regular wave
+                  elevation at the payload: { offset, amplitude, frequency | period, phase, unit }
     [[checks]]    what the validation compares against the thesis (runtime/validation.py)
 
 overrides ("--set key=value") address any key by its dotted name: scenario keys
@@ -31,9 +34,12 @@ from .signals import Harmonic, Schedule
 from .units import UNITS, parse_quantity, to_si
 from .vessel_motion import DOFS, HarmonicVessel
 
+from cranesim.modelgen.modules import VALID_SETS  # plain data, no CasADi
+
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 TOP_KEYS = {"name", "title", "thesis", "about", "model", "parameters", "simulation", "initial", "inputs",
-            "vessel", "checks"}
+            "vessel", "boom_tip", "surface", "waves", "checks"}
+MOTION_SOURCES = {"boom_tip": "boom_tip", "surface": "surface", "waves": "wave"}  # section -> input prefix
 SIMULATION_DEFAULTS = {"duration": 10.0, "dt": 0.01, "integrator": "bs3", "output_interval": 0.05,
                        "t_start": 0.0}
 INTEGRATORS = ("bs3", "rk4")
@@ -54,6 +60,7 @@ class Scenario:
     initial: dict
     inputs: dict
     vessel: HarmonicVessel
+    motions: dict = field(default_factory=dict)  # input prefix -> Harmonic (z up, with derivatives)
     checks: list[dict] = field(default_factory=list)
     source: str = ""
 
@@ -65,6 +72,9 @@ class Scenario:
                        "crane": {"joints": structure["joints"], "alpha_deg": structure["alpha_deg"]}}
         if "hydraulics" in self.modules:
             description["hydraulics"] = {"joints": structure["hydraulic_joints"]}
+        if "payload" in self.modules:
+            geometry = structure["payload"]
+            description["payload"] = {"geometry": geometry["name"], "breakpoints": geometry["breakpoints"]}
         return description
 
 
@@ -170,6 +180,27 @@ def _schedule(key: str, entry, dimension: str, si_unit: str) -> Schedule:
     return Schedule(initial, changes)
 
 
+def _harmonic(key: str, entry, dimension: str, si_unit: str) -> Harmonic:
+    """A constant ({value, unit} or a number) or offset + amplitude sin(frequency t + phase)."""
+    if not isinstance(entry, dict) or "value" in entry:
+        return Harmonic(_quantity(key, entry, dimension, si_unit))
+    unknown = set(entry) - {"offset", "amplitude", "frequency", "period", "phase", "unit"}
+    if unknown:
+        raise InputError(f"{key}.{sorted(unknown)[0]}", entry[sorted(unknown)[0]],
+                         "keys offset, amplitude, frequency [rad/s] or period [s], phase [deg], unit", what="key")
+    unit = entry.get("unit", si_unit)
+    offset = _quantity(f"{key}.offset", entry.get("offset", 0.0), dimension, unit)
+    amplitude = _quantity(f"{key}.amplitude", entry.get("amplitude", 0.0), dimension, unit)
+    if ("frequency" in entry) == ("period" in entry):
+        raise InputError(key, entry, "exactly one of frequency [rad/s] and period [s]")
+    omega = (_quantity(f"{key}.frequency", entry["frequency"], "frequency", "rad/s") if "frequency" in entry
+             else 2 * math.pi / _quantity(f"{key}.period", entry["period"], "time", "s"))
+    if omega <= 0:
+        raise InputError(f"{key}.frequency", entry.get("frequency", entry.get("period")), "a value > 0")
+    phase = _quantity(f"{key}.phase", entry.get("phase", 0.0), "angle", "deg")
+    return Harmonic(offset, [(amplitude, omega, phase)])
+
+
 def _vessel(raw: dict) -> HarmonicVessel:
     dofs = {}
     for name, entry in raw.items():
@@ -177,24 +208,7 @@ def _vessel(raw: dict) -> HarmonicVessel:
         if name not in DOFS:
             raise InputError(key, entry, f"a degree of freedom: {', '.join(DOFS)}", what="key")
         dimension, si_unit = ("angle", "rad") if name in ("roll", "pitch", "yaw") else ("length", "m")
-        if not isinstance(entry, dict) or "value" in entry:
-            dofs[name] = Harmonic(_quantity(key, entry, dimension, si_unit))
-            continue
-        unknown = set(entry) - {"offset", "amplitude", "frequency", "period", "phase", "unit"}
-        if unknown:
-            raise InputError(f"{key}.{sorted(unknown)[0]}", entry[sorted(unknown)[0]],
-                             "keys offset, amplitude, frequency [rad/s] or period [s], phase [deg], unit", what="key")
-        unit = entry.get("unit", si_unit)
-        offset = _quantity(f"{key}.offset", entry.get("offset", 0.0), dimension, unit)
-        amplitude = _quantity(f"{key}.amplitude", entry.get("amplitude", 0.0), dimension, unit)
-        if ("frequency" in entry) == ("period" in entry):
-            raise InputError(key, entry, "exactly one of frequency [rad/s] and period [s]")
-        omega = (_quantity(f"{key}.frequency", entry["frequency"], "frequency", "rad/s") if "frequency" in entry
-                 else 2 * math.pi / _quantity(f"{key}.period", entry["period"], "time", "s"))
-        if omega <= 0:
-            raise InputError(f"{key}.frequency", entry.get("frequency", entry.get("period")), "a value > 0")
-        phase = _quantity(f"{key}.phase", entry.get("phase", 0.0), "angle", "deg")
-        dofs[name] = Harmonic(offset, [(amplitude, omega, phase)])
+        dofs[name] = _harmonic(key, entry, dimension, si_unit)
     return HarmonicVessel(dofs)
 
 
@@ -241,8 +255,9 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
 
     model = raw.get("model", {})
     modules = model.get("modules", ["crane", "hydraulics"])
-    if not isinstance(modules, list) or "crane" not in modules or any(m not in ("crane", "hydraulics") for m in modules):
-        raise InputError("model.modules", modules, "a list with 'crane' and optionally 'hydraulics'")
+    if not isinstance(modules, list) or frozenset(modules) not in VALID_SETS or len(set(modules)) != len(modules):
+        raise InputError("model.modules", modules, "one of the module sets " + "; ".join(
+            "[" + ", ".join(sorted(s)) + "]" for s in VALID_SETS))
     model_name = model.get("name", "_".join(modules))
     if not isinstance(model_name, str) or not model_name.replace("_", "").isalnum():
         raise InputError("model.name", model_name, "letters, digits and underscores")
@@ -250,15 +265,30 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
     extra = set(param_table) - {"preset", "set"}
     if extra:
         raise InputError(f"parameters.{sorted(extra)[0]}", "", "keys preset, set", what="key")
+    if "cable_on_drum" in raw.get("initial", {}):
+        parameter_overrides["winch.initial_cable_on_drum"] = raw["initial"]["cable_on_drum"]
     parameters = load_parameters(param_table.get("preset", "thesis"), parameter_overrides)
     if "hydraulics" in modules and not parameters.structure["hydraulic_joints"]:
         raise InputError("model.modules", modules, "no 'hydraulics' module: the preset has no hydraulic_joints")
+    for module, section in (("payload", "payload"), ("winch", "winch")):
+        if module in modules and f"{section}.mass" not in parameters.primary and \
+                f"{section}.gear_ratio" not in parameters.primary:
+            raise InputError("model.modules", modules, f"a preset with a [{section}] section for module '{module}'")
+    motions = {}
+    for section, prefix in MOTION_SOURCES.items():
+        if section in raw:
+            if section == "boom_tip" and "crane" in modules:
+                raise InputError("boom_tip", raw[section], "no [boom_tip] motion: the crane module moves the boom tip")
+            if not isinstance(raw[section], dict):
+                raise InputError(section, raw[section], "a table (offset, amplitude, frequency, phase, unit)")
+            motions[prefix] = _harmonic(section, raw[section], "length", "m")
 
     n = len(parameters.structure["joints"])
     initial_raw = raw.get("initial", {})
-    extra = set(initial_raw) - {"q", "dq"}
+    extra = set(initial_raw) - {"q", "dq", "cable_on_drum"}
     if extra:
-        raise InputError(f"initial.{sorted(extra)[0]}", initial_raw[sorted(extra)[0]], "keys q, dq", what="key")
+        raise InputError(f"initial.{sorted(extra)[0]}", initial_raw[sorted(extra)[0]], "keys q, dq, cable_on_drum",
+                         what="key")
     initial = {
         "q": _quantity("initial.q", initial_raw.get("q", {"value": [0.0] * n, "unit": "rad"}), "angle", None, n),
         "dq": _quantity("initial.dq", initial_raw.get("dq", {"value": [0.0] * n, "unit": "rad/s"}),
@@ -271,12 +301,13 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
         name=str(raw.get("name", path.stem)), title=str(raw.get("title", "")), thesis=str(raw.get("thesis", "")),
         about=str(raw.get("about", "")), modules=modules, model_name=model_name, parameters=parameters,
         simulation=_simulation(raw.get("simulation", {})), initial=initial, inputs=inputs,
-        vessel=_vessel(raw.get("vessel", {})), checks=list(raw.get("checks", [])), source=str(path))
+        vessel=_vessel(raw.get("vessel", {})), motions=motions, checks=list(raw.get("checks", [])), source=str(path))
 
 
 def input_signals(scenario: Scenario, input_names: list[str], input_units: dict[str, str]) -> dict[str, Schedule]:
     """Resolve the scenario's [inputs] against a model's input channels (vessel channels excluded)."""
-    own = [name for name in input_names if not name.startswith("vessel_")]
+    moved = {f"{prefix}_{suffix}" for prefix in scenario.motions for suffix in ("z", "vz", "az")}
+    own = [name for name in input_names if not name.startswith("vessel_") and name not in moved]
     signals = {}
     for key, entry in scenario.inputs.items():
         if key not in own:

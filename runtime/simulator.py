@@ -69,10 +69,18 @@ class Simulator:
         units = {c["name"]: c["unit"] for c in model.meta["inputs"]}
         self.signals = input_signals(scenario, model.input_names, units)
         self._own = [(model.input_names.index(name), signal) for name, signal in self.signals.items()]
-        first = model.input_names.index(f"vessel_{VESSEL_CHANNELS[0]}")
-        if model.input_names[first:first + len(VESSEL_CHANNELS)] != [f"vessel_{c}" for c in VESSEL_CHANNELS]:
-            raise InputError("model.inputs", model.input_names, "the vessel channels in one block, in order")
-        self._vessel_slice = slice(first, first + len(VESSEL_CHANNELS))
+        self._vessel_slice = None
+        if f"vessel_{VESSEL_CHANNELS[0]}" in model.input_names:
+            first = model.input_names.index(f"vessel_{VESSEL_CHANNELS[0]}")
+            if model.input_names[first:first + len(VESSEL_CHANNELS)] != [f"vessel_{c}" for c in VESSEL_CHANNELS]:
+                raise InputError("model.inputs", model.input_names, "the vessel channels in one block, in order")
+            self._vessel_slice = slice(first, first + len(VESSEL_CHANNELS))
+        self._motions = []  # (columns of z, vz, az; the prescribed motion)
+        for prefix, motion in scenario.motions.items():
+            columns = [f"{prefix}_{s}" for s in ("z", "vz", "az")]
+            if columns[0] not in model.input_names:
+                raise InputError(prefix, "", f"no prescribed {prefix} motion: model {model.name} has no such input")
+            self._motions.append(([model.input_names.index(c) for c in columns], motion))
         breaks = sorted({b for s in self.signals.values() for b in s.breakpoints()
                          if self.t_start < b < self.t_start + self.n_steps * self.dt})
         self._break_steps = {}
@@ -102,7 +110,10 @@ class Simulator:
             table[:, column] = signal.evaluate(times)
             if left_end:
                 table[-1, column] = signal.evaluate(times[-1:], side="left")[0]
-        table[:, self._vessel_slice] = self.scenario.vessel.channels(times)
+        if self._vessel_slice is not None:
+            table[:, self._vessel_slice] = self.scenario.vessel.channels(times)
+        for columns, motion in self._motions:
+            table[:, columns] = np.column_stack(motion.derivatives(times))
         return table
 
     def _stage_times(self, t_a: float, h: float, n: int) -> np.ndarray:
@@ -114,11 +125,17 @@ class Simulator:
         names = self.model.state_names
         x = np.zeros(self.model.nx)
         q, dq = self.scenario.initial["q"], self.scenario.initial["dq"]
-        for i, (qi, dqi) in enumerate(zip(q, dq)):
-            x[names.index(f"q{i + 1}")] = qi
-            x[names.index(f"dq{i + 1}")] = dqi
+        if "q1" in names:
+            for i, (qi, dqi) in enumerate(zip(q, dq)):
+                x[names.index(f"q{i + 1}")] = qi
+                x[names.index(f"dq{i + 1}")] = dqi
         u0 = self.inputs(np.array([self.t_start]))[0]
-        return self.model.eval("init", x, u0, self.p, self.mode)
+        for _ in range(10):  # init expressions may depend on other initial values: iterate to a fixed point
+            x_new = self.model.eval("init", x, u0, self.p, self.mode)
+            if np.array_equal(x_new, x):
+                return x
+            x = x_new
+        raise SimulationError("the initial state did not settle (init iteration)")
 
     def _guards(self, x, t, left=False):
         return self.model.eval("guards", x, self.inputs(np.array([t]), left_end=left)[0], self.p, self.mode)
@@ -140,15 +157,15 @@ class Simulator:
         return any(self.mode[m] == tr["from"] and all(np.sign(z[g]) == s for g, s in cond)
                    for tr, m, cond in self.transitions)
 
-    def _event_iteration(self, t: float, x: np.ndarray) -> bool:
-        """Apply transitions at (t, x) until none fires; True if the mode changed."""
+    def _event_iteration(self, t: float, x: np.ndarray) -> tuple[bool, np.ndarray]:
+        """Apply transitions (and their resets) at (t, x) until none fires: (mode changed, new x)."""
         t = float(t)
         try:
             return self._iterate_transitions(t, x)
         finally:
             self._update_active()
 
-    def _iterate_transitions(self, t: float, x: np.ndarray) -> bool:
+    def _iterate_transitions(self, t: float, x: np.ndarray) -> tuple[bool, np.ndarray]:
         changed = False
         for _ in range(2 * len(self.transitions) + 2):
             z = self._guards(x, t)
@@ -160,10 +177,13 @@ class Simulator:
                     self.mode[mode_index] = transition["to"]
                     self.events.append({"t": t, "event": transition["name"], "mode": transition["mode"],
                                         "value": transition["to"]})
+                    if transition["resets"]:
+                        u = self.inputs(np.array([t]))[0]
+                        x = self.model.reset(transition["resets"], x, u, self.p, self.mode)
                     changed = True
                     break
             else:
-                return changed
+                return changed, x
         raise SimulationError(f"t = {t:.4f} s: event iteration did not settle (the transitions chatter)")
 
     def _single_step(self, x, t_a, h):
@@ -190,7 +210,8 @@ class Simulator:
                     or not self._fires(z_end):
                 return RUN_DONE, x_end
             t_event, x_hi = self._locate(x, t_a, t_b - t_a, self._guards(x, t_a), z_end, x_end)
-            if not self._event_iteration(t_event, x_hi):
+            changed, x_hi = self._event_iteration(t_event, x_hi)
+            if not changed:
                 return RUN_DONE, x_end
             self._check_chattering(t_event)
             x, t_a = x_hi, t_event
@@ -238,6 +259,25 @@ class Simulator:
                 side = 1
         return t_a + hi, x_hi
 
+    def _check_initial_state(self, x) -> None:
+        """An impossible initial state is a bad input: the load inside the deck, the tip below the load."""
+        names = self.model.guard_names
+        if "surface_gap" not in names:
+            return
+        z = self._guards(x, self.t_start)
+        gap, enabled = z[names.index("surface_gap")], z[names.index("contact_enable")]
+        if gap < -1e-9 and enabled < 0:
+            raise InputError("initial", f"load bottom {-gap:.3f} m below the surface",
+                             "a load above the deck or seabed: enable landing (inputs.surface_contact_enabled = 1) "
+                             "or pay in cable (initial.cable_on_drum)")
+        u = self.inputs(np.array([self.t_start]))[0]
+        height = self.scenario.parameters.values["payload.height"]
+        tip, surface = (u[self.model.input_names.index(n)] if n in self.model.input_names else None
+                        for n in ("boom_tip_z", "surface_z"))
+        if tip is not None and surface is not None and enabled > 0 and tip < surface + height:
+            raise InputError("boom_tip", f"{tip:.3f} m", f"a boom tip above the top of a load resting on the "
+                                                         f"surface ({surface + height:.3f} m)")
+
     def _check_chattering(self, t):
         recent = [e for e in self.events if e["t"] > t - 1.0]
         if len(recent) > MAX_EVENTS_PER_SECOND:
@@ -279,7 +319,8 @@ class Simulator:
 
         k = 0
         try:
-            self._event_iteration(self.t_start, x)
+            _, x = self._event_iteration(self.t_start, x)
+            self._check_initial_state(x)
             record(0, x)
             while k < self.n_steps:
                 if k in self._break_steps:  # a scheduled jump inside this step: split it there
@@ -291,7 +332,7 @@ class Simulator:
                                 self._bad = x
                                 raise FloatingPointError
                             t_a = t_break
-                        self._event_iteration(t_a, x)
+                        _, x = self._event_iteration(t_a, x)
                     k += 1
                     record(k, x)
                     continue

@@ -8,15 +8,18 @@
 #define NM 2
 #define NY 44
 #define NZ 10
-#define ODE_SZ_W 78
+#define NR 0
+#define ODE_SZ_W 77
 #define ODE_SZ_IW 0
-#define OUT_SZ_W 197
+#define OUT_SZ_W 201
 #define OUT_SZ_IW 0
 #define GUARDS_SZ_W 4
 #define GUARDS_SZ_IW 0
 #define INIT_SZ_W 40
 #define INIT_SZ_IW 0
-#define JAC_SZ_W 251
+#define JAC_SZ_W 250
 #define JAC_SZ_IW 0
+#define RESET_SZ_W 1
+#define RESET_SZ_IW 0
 #define JAC_NNZ 59
 #endif

@@ -1,0 +1,138 @@
+"""The crane structure as a module: DH chain, links, joint torques, vessel motion, boom tip.
+
+Contract (thesis Ch. 2): add_crane(b, couplings, description) adds the joint states q, v, the
+vessel motion inputs, the unknown joint accelerations a with their equations of motion
+
+    rnea(q, v, a, base(vessel), h0) + friction(v) - tau = 0,  h0 = R_b^0 R_n^b (-tip_load^n)
+
+(so that B(q) a = tau - tau' when nothing else couples in), and defines for other modules the
+boom tip height, vertical velocity and acceleration in the n-frame (z up). tip_load^n is the
+force on the boom tip: the payload's boom tip force, or a prescribed input. Joints in
+description["hydraulics"]["joints"] take the cylinder torque (hydraulics.py), the others a
+prescribed torque input.
+"""
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from . import dh, frames, rnea
+from .hydraulics import add_hydraulic_joint, fluid_properties
+from .joint_friction import joint_friction
+from .model import HybridModelBuilder
+
+TIP_LOAD_INPUTS = ["tip_load_north", "tip_load_east", "tip_load_down"]
+
+
+def _crane_chain(b: HybridModelBuilder, structure: dict) -> dh.DHChain:
+    kinds = tuple(structure["joints"])
+    n = len(kinds)
+    return dh.DHChain(
+        kinds=kinds,
+        alpha=tuple(math.radians(a) for a in structure["alpha_deg"]),
+        a=ca.vertcat(*[b.param(f"joint{i + 1}.a", "m") for i in range(n)]),
+        d0=ca.vertcat(*[b.param(f"joint{i + 1}.d", "m") for i in range(n)]),
+        theta0=ca.vertcat(*[b.param(f"joint{i + 1}.theta_offset", "rad") for i in range(n)]),
+    )
+
+
+def _links(b: HybridModelBuilder, n: int) -> list[rnea.LinkInertia]:
+    links = []
+    for i in range(1, n + 1):
+        c = b.param(f"link{i}.inertia", "kg m^2", 6, "about the centre of mass in frame i: xx yy zz xy xz yz")
+        inertia = ca.vertcat(ca.horzcat(c[0], c[3], c[4]), ca.horzcat(c[3], c[1], c[5]), ca.horzcat(c[4], c[5], c[2]))
+        links.append(rnea.LinkInertia(b.param(f"link{i}.mass", "kg"), b.param(f"link{i}.com", "m", 3,
+                                                                               "r_{i,Ci}^i"), inertia))
+    return links
+
+
+def add_crane(b: HybridModelBuilder, couplings, description: dict) -> None:
+    structure = description["crane"]
+    chain = _crane_chain(b, structure)
+    n = chain.n
+    links = _links(b, n)
+    q_list = [b.state(f"q{i + 1}", "rad" if k == dh.REVOLUTE else "m") for i, k in enumerate(chain.kinds)]
+    v_list = [b.state(f"dq{i + 1}", "rad/s" if k == dh.REVOLUTE else "m/s") for i, k in enumerate(chain.kinds)]
+    q, v = ca.vertcat(*q_list), ca.vertcat(*v_list)
+
+    hydraulic_joints = list(description.get("hydraulics", {}).get("joints", []))
+    fluid = fluid_properties(b) if hydraulic_joints else None
+    torques, equilibria = [], {}
+    for i in range(n):
+        j = i + 1
+        if j in hydraulic_joints:
+            tau_j, _, equilibria[j] = add_hydraulic_joint(b, j, q[i], v[i], fluid)
+        else:
+            tau_j = b.input(f"tau_j{j}", "N m", f"prescribed torque (force) on joint {j}")
+        torques.append(tau_j)
+    tau = ca.vertcat(*torques)
+
+    vessel = frames.VesselMotion.from_vector(ca.vertcat(*[b.input(f"vessel_{name}", unit)
+                                                          for name, unit in frames.VESSEL_CHANNELS]))
+    tip_load_n = couplings.get("tip_load_n", 3)
+    gravity = b.param("crane.gravity", "m/s^2")
+    base_position = b.param("crane.base_position_b", "m", 3, "p_b0^b, crane base in the vessel frame")
+    base = frames.base_motion(vessel, base_position, gravity)
+    h0 = frames.force_n_to_base(vessel, -tip_load_n)  # h: force of the boom tip on the cable
+    friction = joint_friction(
+        v, ca.vertcat(*[b.param(f"joint{i + 1}.viscous_friction", "N m s/rad") for i in range(n)]),
+        ca.vertcat(*[b.param(f"joint{i + 1}.coulomb_friction", "N m") for i in range(n)]),
+        b.param("crane.coulomb_smoothing_speed", "rad/s"))
+    a = couplings.unknown("joint_acc", n)
+    couplings.residual(rnea.rnea(chain, links, q, v, a, base, h0) + friction - tau, symmetric=True)
+    for i in range(n):
+        b.derivative(q_list[i], v[i])
+        b.derivative(v_list[i], a[i])
+
+    static_torque = rnea.rnea(chain, links, q, ca.SX.zeros(n), ca.SX.zeros(n), base, h0)
+    for j, equilibrium in equilibria.items():
+        p1_eq, p2_eq = equilibrium(static_torque[j - 1])
+        b.initial(b.state_symbol(f"p1_j{j}"), p1_eq, static=True)
+        b.initial(b.state_symbol(f"p2_j{j}"), p2_eq, static=True)
+
+    p0 = dh.boom_tip_position(chain, q)
+    jac = dh.geometric_jacobian(chain, q)
+    v0 = jac[0:3, :] @ v
+    acc0 = jac[0:3, :] @ a + dh.jacobian_dot_times_v(chain, q, v)[0:3]
+    pos_n, vel_n, acc_n = frames.boom_tip_in_n(vessel, base_position, p0, v0, acc0)
+    couplings.define("boom_tip_z", -pos_n[2])
+    couplings.define("boom_tip_vz", -vel_n[2])
+    couplings.define("boom_tip_az", -acc_n[2])
+    _crane_outputs(b, chain, links, q, v, a, vessel, base_position, base, h0, tip_load_n, gravity, p0, v0, acc0)
+
+
+def _crane_outputs(b, chain, links, q, v, a, vessel, base_position, base, h0, tip_load_n, gravity, p0, v0, acc0):
+    n = chain.n
+    for i in range(n):
+        b.output(f"q{i + 1}", b.states[i].unit, q[i])
+    for i in range(n):
+        b.output(f"dq{i + 1}", b.states[n + i].unit, v[i])
+    for i in range(n):
+        b.output(f"ddq{i + 1}", b.states[n + i].unit + "/s", a[i])
+    transforms = dh.forward_kinematics(chain, q)
+    for axis, k in zip("xyz", range(3)):
+        b.output(f"boom_tip_{axis}0", "m", p0[k], "boom tip in the crane base frame")
+    pos_n, vel_n, acc_n = frames.boom_tip_in_n(vessel, base_position, p0, v0, acc0)
+    for axis, k in zip(("north", "east", "down"), range(3)):
+        b.output(f"boom_tip_{axis}", "m", pos_n[k], "boom tip in the n-frame")
+    b.output("z_boom_tip", "m", -pos_n[2], "boom tip height above the mean free surface")
+    b.output("vz_boom_tip", "m/s", -vel_n[2])
+    b.output("az_boom_tip", "m/s^2", -acc_n[2])
+    _, f1, mu1 = rnea.rnea_with_wrenches(chain, links, q, v, a, base, h0)
+    force_b, moment_b = frames.base_reaction_b(base_position, f1, mu1)
+    for axis, k in zip("xyz", range(3)):
+        b.output(f"base_force_{axis}", "N", force_b[k], "force of the crane on the vessel, b-frame")
+    for axis, k in zip("xyz", range(3)):
+        b.output(f"base_moment_{axis}", "N m", moment_b[k], "moment of the crane on the vessel about the b-origin")
+    # Mechanical energy in frame 0; conserved without friction for a still base and a constant tip load.
+    kinetic = 0.5 * ca.dot(v, rnea.crba(chain, links, q) @ v)
+    g0 = base.linear_acceleration_minus_gravity  # = -g0 for a still base
+    potential = 0
+    for i in range(n):
+        com_0 = transforms[i + 1][0:3, 0:3] @ links[i].com + transforms[i + 1][0:3, 3]
+        potential += links[i].mass * ca.dot(g0, com_0)
+    potential += ca.dot(h0, p0)  # the tip load -h0 is a constant force on the boom tip
+    b.output("mechanical_energy", "J", kinetic + potential,
+             "kinetic + gravity + tip-load potential (meaningful for a still base)")
+    b.output("tip_load_down", "N", tip_load_n[2])

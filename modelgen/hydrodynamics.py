@@ -1,0 +1,85 @@
+"""Hydrodynamic force on a payload passing through the splash zone (vertical only).
+
+Maths contract (thesis 4.4, (4.4)-(4.32), corrections in docs/model.md), z up, origin at the mean
+free surface, z_l the top of the load, H_l its height:
+
+    h = max(0, z_w - z_l + H_l),  h~ = h / H_l                                         (4.4)-(4.5)
+    z_s = max(0, z_w - z_l),  w = z_w' exp(-k_w z_s),  k_w = alpha_w / H_s             (4.8)-(4.10)
+    w' = z_w'' exp(-k_w z_s) - k_w w z_s'   (z_s' = z_w' - z_l' while the top is submerged)
+    Omega = Omega~(h~) V_l,  A33 = C_a(h~) rho_w V_l,  dA33/dh = C_s(h~) rho_w A_l / 2    (4.15)-(4.31)
+    f_slam = (w - z_l')^2, f_FK = w'  during entry (z_l' <= 0), else 0                  (4.11)-(4.12)
+    F_d = Omega~ (B1 (w - z_l') + B2 |w - z_l'| (w - z_l')),  B2 = rho_w C_D A_l / 2      (4.14)
+    F_h = dA33/dh f_slam + A33 (w' - z_l'') + rho_w Omega f_FK + rho_w g Omega + F_d       (4.7)
+
+Omega~, C_a, C_s are lookup tables in h~ (lookup.py), held constant beyond their last
+breakpoint (MODEL-NOTES (4.15), (4.16)): a geometry is its tables, volume V_l, projected area
+A_l and damping coefficients. The damping is scaled with the submerged fraction Omega~ (no drag
+in air; the thesis leaves this open). The added-mass term's z_l'' is moved to the left-hand
+side of the load's equation by the caller.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+from .lookup import piecewise_linear
+
+
+@dataclass(frozen=True)
+class PayloadGeometry:
+    height: ca.SX
+    volume: ca.SX
+    projected_area: ca.SX
+    linear_damping: ca.SX
+    drag_coefficient: ca.SX
+    tables: dict  # name -> (breakpoints [numbers], values [symbols]) for volume, added_mass, slamming
+
+
+@dataclass(frozen=True)
+class WaterProperties:
+    density: ca.SX
+    gravity: ca.SX
+    wave_decay: ca.SX
+
+
+def relative_submergence(geometry: PayloadGeometry, z_wave, z_load):
+    """h~ = max(0, z_w - z_l + H_l) / H_l, (4.4)-(4.5)."""
+    return ca.fmax(0, z_wave - z_load + geometry.height) / geometry.height
+
+
+def wave_velocity(water: WaterProperties, z_wave, vz_wave, az_wave, z_load, vz_load):
+    """(w, w'): the wave's vertical velocity felt by the load, decaying with depth, (4.8)-(4.9)."""
+    depth = ca.fmax(0, z_wave - z_load)
+    depth_rate = ca.if_else(z_wave > z_load, vz_wave - vz_load, 0)
+    decay = ca.exp(-water.wave_decay * depth)
+    w = vz_wave * decay
+    return w, az_wave * decay - water.wave_decay * w * depth_rate
+
+
+def hydrodynamic_terms(geometry: PayloadGeometry, water: WaterProperties, z_wave, vz_wave, az_wave,
+                       z_load, vz_load) -> dict:
+    """Added mass A33 [kg] and the force terms [N] of (4.7) apart from -A33 z_l''."""
+    rel = relative_submergence(geometry, z_wave, z_load)
+
+    def table(name):
+        breakpoints, values = geometry.tables[name]
+        return piecewise_linear(rel, breakpoints, values)
+
+    volume = table("volume") * geometry.volume
+    added_mass = table("added_mass") * water.density * geometry.volume
+    slamming_coefficient = 0.5 * table("slamming") * water.density * geometry.projected_area
+    w, dw = wave_velocity(water, z_wave, vz_wave, az_wave, z_load, vz_load)
+    relative = w - vz_load
+    entering = vz_load <= 0
+    quadratic = 0.5 * water.density * geometry.drag_coefficient * geometry.projected_area
+    return {
+        "submergence": rel,
+        "submerged_volume": volume,
+        "added_mass": added_mass,
+        "slamming": ca.if_else(entering, slamming_coefficient * relative ** 2, 0),
+        "added_mass_wave": added_mass * dw,
+        "froude_krylov": ca.if_else(entering, water.density * volume * dw, 0),
+        "buoyancy": water.density * water.gravity * volume,
+        "damping": table("volume") * (geometry.linear_damping * relative + quadratic * ca.fabs(relative) * relative),
+    }

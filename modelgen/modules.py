@@ -1,0 +1,10 @@
+"""The module sets a model can be composed of (importable without CasADi, for the runtime's checks).
+
+crane alone (7.2), crane + hydraulics (7.3), winch alone with a prescribed load (7.4), payload
+alone with a prescribed cable, payload + winch with a prescribed boom tip (7.5), and the complete
+crane (7.6-7.8).
+"""
+KNOWN_MODULES = ("crane", "hydraulics", "payload", "winch")
+VALID_SETS = (frozenset({"crane"}), frozenset({"crane", "hydraulics"}), frozenset({"winch"}),
+              frozenset({"payload"}), frozenset({"payload", "winch"}), frozenset({"crane", "payload", "winch"}),
+              frozenset({"crane", "hydraulics", "payload", "winch"}))

@@ -1,0 +1,132 @@
+"""The payload on its cable as a module: load dynamics, slack rope and landing as hybrid modes.
+
+Maths contract (thesis 4.2-4.10), z up; with F_h from hydrodynamics.py and the cable from cable.py:
+
+    (M_l + rho_c L_c / 2 + A33) z_l'' = (rho_w (Omega + A_c L_cs,load) - M_l - rho_c L_c / 2) g
+        + F_hook + dA33/dh f_slam + A33 w' + rho_w Omega f_FK + F_d                     (4.59)
+    cable mode: taut while dL > 0 and k dL + d dL' > 0, else slack (F_hook = 0)        (4.48)-(4.49)
+    contact mode (4.51)-(4.53): when enabled (N_enable > 0) and the load's bottom reaches the
+      surface (z_l - H_l - z_d < 0) it lands: reset z_l = z_d + H_l, z_l' = z_d', then moves
+      with the surface (z_l'' = z_d''); it lifts off when the free acceleration exceeds z_d''
+      (or when N_enable is switched off)
+    initial (4.67)-(4.74): suspended at the static equilibrium (in air, or fully submerged when
+      z_b - L_c - H_l <= z_w), z_l' = z_b'; resting on the surface when that lies below it.
+
+Provides to other modules: the load on the boom tip (n-frame, down = F_boom), the boom tip force
+F_boom (4.55) and its quasi-static part F_boom - rho_c L_c (z_b'' - L_c'') / 2 (what a load cell
+reads, used by constant tension: it keeps the tension control free of an algebraic loop).
+Needs: boom tip z_b, z_b', z_b''; cable L_c, L_c', L_c''; wave z_w, z_w', z_w''; surface z_d,
+z_d', z_d'' and the enable flag (inputs when no module provides them).
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from .cable import Cable, submerged_lengths
+from .hydrodynamics import PayloadGeometry, WaterProperties, hydrodynamic_terms
+from .model import HybridModelBuilder
+
+CABLE_MODES = {"slack": 0, "taut": 1}
+CONTACT_MODES = {"free": 0, "on_surface": 1}
+TABLES = ("volume", "added_mass", "slamming")
+
+
+def cable_parameters(b: HybridModelBuilder) -> Cable:
+    return Cable(b.param("cable.area", "m^2"), b.param("cable.youngs_modulus", "Pa"),
+                 b.param("cable.mass_per_length", "kg/m"), b.param("cable.damping_ratio", "1"))
+
+
+def add_payload(b: HybridModelBuilder, couplings, description: dict) -> None:
+    breakpoints = description["breakpoints"]
+    geometry = PayloadGeometry(
+        b.param("payload.height", "m"), b.param("payload.volume", "m^3"), b.param("payload.projected_area", "m^2"),
+        b.param("payload.linear_damping", "N s/m"), b.param("payload.drag_coefficient", "1"),
+        {name: (list(breakpoints[name]), b.param(f"payload.{name}_table", "1", len(breakpoints[name])))
+         for name in TABLES})
+    gravity = b.param("crane.gravity", "m/s^2")
+    water = WaterProperties(b.param("hydrodynamics.water_density", "kg/m^3"), gravity,
+                            b.param("hydrodynamics.wave_decay", "1/m"))
+    cable = cable_parameters(b)
+    mass = b.param("payload.mass", "kg")
+
+    z = b.state("z_payload", "m", "top of the load above the mean free surface")
+    vz = b.state("vz_payload", "m/s")
+    cable_mode = b.mode("cable", CABLE_MODES, 0, "slack or taut hoisting cable")
+    contact = b.mode("contact", CONTACT_MODES, 0, "load resting on the deck or seabed")
+
+    z_b, vz_b, az_b = (couplings.get(n) for n in ("boom_tip_z", "boom_tip_vz", "boom_tip_az"))
+    length, rate, acc = (couplings.get(n) for n in ("cable_length", "cable_rate", "cable_acc"))
+    z_w, vz_w, az_w = (b.input(n, u, d) for n, u, d in (
+        ("wave_z", "m", "wave elevation at the payload"), ("wave_vz", "m/s", ""), ("wave_az", "m/s^2", "")))
+    z_d, vz_d, az_d = (b.input(n, u, d) for n, u, d in (
+        ("surface_z", "m", "height of the deck or seabed under the load"), ("surface_vz", "m/s", ""),
+        ("surface_az", "m/s^2", "")))
+    enabled = b.input("surface_contact_enabled", "1", "N_enable: > 0.5 lets the load land on the surface")
+
+    elongation = z_b - z - length
+    elongation_rate = vz_b - vz - rate
+    tension = cable.spring_damper(length, elongation, elongation_rate)
+    hook_force = ca.if_else(cable_mode == 1, ca.fmax(tension, 0), 0)
+    _, submerged_load, submerged_boom = submerged_lengths(z_w, z, length)
+    hydro = hydrodynamic_terms(geometry, water, z_w, vz_w, az_w, z, vz)
+    half_cable = 0.5 * cable.mass_per_length * length
+    inertia = mass + half_cable + hydro["added_mass"]
+    net = ((water.density * (hydro["submerged_volume"] + cable.area * submerged_load) - mass - half_cable) * gravity
+           + hook_force + hydro["slamming"] + hydro["added_mass_wave"] + hydro["froude_krylov"] + hydro["damping"])
+    free_acceleration = net / inertia
+    b.derivative(z, vz)
+    b.derivative(vz, ca.if_else(contact == 1, az_d, free_acceleration))
+
+    boom_static_part = -water.density * cable.area * submerged_boom * gravity + hook_force
+    boom_force = half_cable * (gravity + az_b - acc) + boom_static_part                    # (4.55)
+    couplings.define("boom_force", boom_force)
+    couplings.define("boom_force_measured", half_cable * gravity + boom_static_part)
+    couplings.define("tip_load_n", ca.vertcat(0, 0, boom_force))                         # (4.56)
+
+    gap = z - geometry.height - z_d
+    b.guard("cable_elongation", "m", elongation, "dL_c of (4.3)")
+    b.guard("cable_tension", "N", tension, "k dL + d dL': the tension if the cable were taut")
+    b.guard("surface_gap", "m", gap, "height of the load's bottom above the surface")
+    b.guard("lift_off", "m/s^2", free_acceleration - az_d, "free acceleration minus the surface's")
+    b.guard("contact_enable", "1", enabled - 0.5, "N_enable")
+    b.transition("cable becomes taut", "cable", 0, 1, {"cable_elongation": 1, "cable_tension": 1})
+    b.transition("cable goes slack", "cable", 1, 0, {"cable_elongation": -1})
+    b.transition("cable goes slack (would push)", "cable", 1, 0, {"cable_tension": -1})
+    b.transition("load lands", "contact", 0, 1, {"surface_gap": -1, "contact_enable": 1}, resets=("land",))
+    b.transition("load lifts off", "contact", 1, 0, {"lift_off": 1})
+    b.transition("load released (landing disabled)", "contact", 1, 0, {"contact_enable": -1})
+    b.reset("land", z, z_d + geometry.height)
+    b.reset("land", vz, vz_d)
+
+    # (4.67)-(4.72): the static equilibrium, in air or fully submerged
+    in_air = z_b - length - geometry.height > z_w
+    submerged_volume = ca.if_else(in_air, 0, geometry.volume)
+    cable_in_water = ca.if_else(in_air, 0, 0.5 * length)
+    z0 = (length / cable.stiffness(length) * (water.density * (submerged_volume + cable.area * cable_in_water)
+                                              - mass - half_cable) * gravity + z_b - length)   # (4.69)
+    b.initial(z, z0, static=True)
+    b.initial(vz, vz_b, static=True)                                                          # (4.72)
+
+    static_hook = (mass + half_cable - water.density * (hydro["submerged_volume"] + cable.area * submerged_load)) * gravity
+    static_boom = (mass + 2 * half_cable - water.density * (hydro["submerged_volume"]
+                                                            + cable.area * (submerged_load + submerged_boom))) * gravity
+    b.output("z_payload", "m", z, "top of the load above the mean free surface")
+    b.output("vz_payload", "m/s", vz)
+    b.output("az_payload", "m/s^2", ca.if_else(contact == 1, az_d, free_acceleration))
+    b.output("z_boom_tip_cable", "m", z_b, "boom tip height the cable hangs from")
+    b.output("vz_boom_tip_cable", "m/s", vz_b)
+    b.output("cable_length", "m", length)
+    b.output("cable_elongation", "m", elongation)
+    b.output("hook_force", "N", hook_force)
+    b.output("boom_force", "N", boom_force)
+    b.output("static_hook_force", "N", static_hook)
+    b.output("static_boom_force", "N", static_boom)
+    b.output("daf_hook", "1", hook_force / static_hook, "(4.62)")
+    b.output("daf_boom", "1", boom_force / static_boom, "(4.66)")
+    b.output("cable_taut", "1", cable_mode)
+    b.output("on_surface", "1", contact)
+    b.output("surface_z", "m", z_d)
+    b.output("wave_z", "m", z_w)
+    b.output("submergence", "1", hydro["submergence"], "h / H_l")
+    for name in ("added_mass", "slamming", "froude_krylov", "buoyancy", "damping"):
+        b.output(f"hydro_{name}", "kg" if name == "added_mass" else "N", hydro[name])

@@ -1,0 +1,42 @@
+"""Winch speed references and the PI speed controller with back-calculation anti-windup.
+
+Maths contract (thesis Ch. 6 and 5.8, corrections in docs/model.md):
+
+    w_d = Speed_d + HC_d + CT_d                                                  (6.1)
+    HC_d = e_HC (-z_b' / (r n))      r: radius of the cable's current layer     (6.2)-(6.6)
+    CT_d = e_CT i(Speed_d) K_CT (F_d - F_meas),  K_CT = k_CT / (n r E A_c / L_c)  (6.7), (6.16)
+    i(Speed_d) = max(0, 1 - |Speed_d| / (0.01 w_r)): constant tension fades out as the operator
+      commands a speed (the thesis's interlock, made continuous)
+    T_c = k_p (w_d - w_m) + I,   I' = k_i (w_d - w_m) - k_lim (T_c - T)            (5.27) corrected
+    T = clip(T_c, -T_lim, T_lim),  T_lim = P_r / max(w_r, |w_m|) for |w_m| <= w_rm, else 0
+                                                                                  (5.3)-(5.5), (5.28)
+    k_i = J_tot w_0^2,  k_p = 2 J_tot w_0 - D_tot                                  (5.35)-(5.36)
+e_HC, e_CT in [0, 1] are the enable signals (smoothed steps from the scenario, bumpless).
+F_meas is the quasi-static boom tip force (what a load cell reads, without the cable top
+mass's inertia), which keeps T_c free of the accelerations.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+
+def speed_reference(speed_cmd, hc_enable, ct_enable, boom_tip_vz, radius, gear, tension_target,
+                    tension_measured, stiffness, ct_gain, rated_speed):
+    hc = hc_enable * (-boom_tip_vz / (radius * gear))
+    interlock = ca.fmax(0, 1 - ca.fabs(speed_cmd) / (0.01 * rated_speed))
+    ct = ct_enable * interlock * ct_gain / (gear * radius * stiffness) * (tension_target - tension_measured)
+    return speed_cmd + hc + ct, hc, ct
+
+
+def torque_limit(speed, rated_power, rated_speed, max_speed):
+    """T_lim [N m], (5.4) with |w_m|."""
+    return ca.if_else(ca.fabs(speed) <= max_speed, rated_power / ca.fmax(rated_speed, ca.fabs(speed)), 0)
+
+
+def pi_controller(speed, reference, integrator, inertia, damping, natural_frequency, antiwindup, limit):
+    """(T_c, T, I'): commanded torque, saturated torque and the integrator's rate."""
+    k_i = inertia * natural_frequency ** 2
+    k_p = 2 * inertia * natural_frequency - damping
+    command = k_p * (reference - speed) + integrator
+    torque = ca.fmin(ca.fmax(command, -limit), limit)
+    return command, torque, k_i * (reference - speed) - antiwindup * (command - torque)

@@ -1,0 +1,148 @@
+"""The winch and its electric drive as a module: motor, gear, drum layers, disc brake, speed control.
+
+Maths contract (thesis Ch. 5, corrections in docs/model.md):
+
+    theta_w = n theta_m, w_w = n w_m                                             (5.6)-(5.8)
+    layers: N_F = floor(W_d / d_c), k = floor(theta_w / (2 pi N_F))
+    L(theta_w) = 2 pi k N_F R_d + pi N_F d_c k (k - 1) + (theta_w - 2 pi k N_F)(R_d + k d_c)  (5.22) corrected
+    r = dL/dtheta_w = R_d + k d_c  (radius of the layer the cable leaves or joins)
+    L_c = L_tot - L_crane - L(theta_w),  L_c' = -r n w_m,  L_c'' = -r n w_m'      (5.23), (6.3)-(6.4)
+    J_tot = J_m + n^2 (J_d + rho_c L (R_c^2 + R_d^2) / 2),  R_c = R_d + d_c theta_w / (2 pi N_F)
+                                                                                  (5.11), (5.17)-(5.21), (5.25)
+    J_tot w_m' = -D_tot w_m + T + T_brake - n r F_boom                          (5.15), (5.26)
+    brake (5.7): released (0): T from the PI controller; sliding up (1) / down (2): T = 0,
+      T_brake = -/+ T_b until the speed crosses zero, where it is reset to 0 and the brake holds
+      (3): w_m' = 0 while the torque it must hold, |n r F_boom|, stays within the holding
+      capacity T_hold (the thesis holds any load); beyond it the drum slips. On release the
+      integrator starts at the holding torque n r F_meas (5.29, bumpless).
+    initial: theta_m from the cable on the drum, inverting (5.22) layer by layer in closed form
+      (the thesis's root solve (5.56)-(5.58)); w_m = 0; I = n r F_meas (holding torque).
+
+(5.26) with the continuous R_c of (5.25) would not match L_c' = -r n w_m; with the layer radius
+r in both, the drum's power n r F_boom w_m equals the cable's F_boom (-L_c') exactly. R_c is
+kept for the cable's inertia on the drum, where (5.25) intends continuity.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from .model import HybridModelBuilder
+from .speed_control import pi_controller, speed_reference, torque_limit
+
+BRAKE_MODES = {"released": 0, "sliding_up": 1, "sliding_down": 2, "holding": 3}
+
+
+def drum_geometry(b: HybridModelBuilder):
+    radius = b.param("winch.drum_radius", "m")
+    width = b.param("winch.drum_width", "m")
+    diameter = b.param("cable.diameter", "m")
+    return radius, diameter, ca.floor(width / diameter)
+
+
+def cable_on_drum(theta_w, radius, diameter, turns):
+    """(L, r, R_c): cable on the drum [m], the current layer's radius [m], continuous radius (5.25)."""
+    layers = ca.floor(theta_w / (2 * ca.pi * turns))
+    length = (2 * ca.pi * layers * turns * radius + ca.pi * turns * diameter * layers * (layers - 1)
+              + (theta_w - 2 * ca.pi * layers * turns) * (radius + layers * diameter))
+    return length, radius + layers * diameter, radius + diameter * theta_w / (2 * ca.pi * turns)
+
+
+def drum_angle_for(length, radius, diameter, turns):
+    """theta_w with L(theta_w) = length: the full layers from the quadratic, then the partial one."""
+    # full k layers hold 2 pi N_F (k R_d + d_c k (k - 1) / 2)
+    a, b_, c = ca.pi * turns * diameter, 2 * ca.pi * turns * radius - ca.pi * turns * diameter, -length
+    layers = ca.floor((-b_ + ca.sqrt(b_ ** 2 - 4 * a * c)) / (2 * a))
+    full = 2 * ca.pi * turns * (layers * radius + diameter * layers * (layers - 1) / 2)
+    return 2 * ca.pi * turns * layers + (length - full) / (radius + layers * diameter)
+
+
+def add_winch(b: HybridModelBuilder, couplings) -> None:
+    theta = b.state("winch_angle", "rad", "motor angle theta_m")
+    speed = b.state("motor_speed", "rad/s", "w_m; > 0 hoists")
+    integrator = b.state("pi_integrator", "N m", "integral part of the speed controller's torque")
+    brake = b.mode("brake", BRAKE_MODES, 0, "disc brake state")
+
+    gear = b.param("winch.gear_ratio", "1")
+    radius, diameter, turns = drum_geometry(b)
+    theta_w = gear * theta
+    on_drum, layer_radius, continuous_radius = cable_on_drum(theta_w, radius, diameter, turns)
+    mass_per_length = b.param("cable.mass_per_length", "kg/m")
+    length = b.param("winch.cable_total", "m") - b.param("winch.cable_along_crane", "m") - on_drum
+    acceleration = couplings.unknown("motor_acc")
+    couplings.define("cable_length", length)
+    couplings.define("cable_rate", -layer_radius * gear * speed)
+    couplings.define("cable_acc", -layer_radius * gear * acceleration)
+
+    boom_force = couplings.get("boom_force")
+    measured = couplings.get("boom_force_measured") if couplings.defines("boom_force_measured") else boom_force
+    inertia = (b.param("winch.motor_inertia", "kg m^2") + gear ** 2 * (
+        b.param("winch.drum_inertia", "kg m^2")
+        + 0.5 * mass_per_length * on_drum * (continuous_radius ** 2 + radius ** 2)))
+    damping = b.param("winch.motor_damping", "N m s/rad")
+    rated_speed = b.param("winch.rated_speed", "rad/s")
+    limit = torque_limit(speed, b.param("winch.rated_power", "W"), rated_speed, b.param("winch.max_speed", "rad/s"))
+    speed_cmd = b.input("winch_speed_cmd", "rad/s", "the operator's motor speed command Speed_d")
+    hc_enable = b.input("hc_enable", "1", "heave compensation on (1) / off (0), smoothed")
+    ct_enable = b.input("ct_enable", "1", "constant tension on (1) / off (0), smoothed")
+    tension_target = b.input("ct_tension", "N", "desired boom tip force F_d")
+    brake_cmd = b.input("brake_cmd", "1", "> 0.5 engages the disc brake")
+    stiffness = b.param("cable.youngs_modulus", "Pa") * b.param("cable.area", "m^2") / length
+    reference, hc, ct = speed_reference(speed_cmd, hc_enable, ct_enable, couplings.get("boom_tip_vz"), layer_radius,
+                                        gear, tension_target, measured, stiffness,
+                                        b.param("speed_control.ct_gain", "1"), rated_speed)
+    command, torque, integrator_rate = pi_controller(
+        speed, reference, integrator, inertia, damping, b.param("speed_control.natural_frequency", "rad/s"),
+        b.param("speed_control.antiwindup_gain", "1/s"), limit)
+    released = brake == 0
+    motor_torque = ca.if_else(released, torque, 0)
+    brake_torque = b.param("winch.brake_torque", "N m")
+    brake_applied = ca.if_else(brake == 1, -brake_torque, ca.if_else(brake == 2, brake_torque, 0))
+    load_torque = gear * layer_radius * boom_force
+    couplings.residual(ca.if_else(brake == 3, acceleration,
+                                  inertia * acceleration + damping * speed - motor_torque - brake_applied
+                                  + load_torque))
+    b.derivative(theta, speed)
+    b.derivative(speed, acceleration)
+    b.derivative(integrator, ca.if_else(released, integrator_rate, 0))
+
+    holding = gear * layer_radius * measured
+    capacity = b.param("winch.brake_holding_torque", "N m")
+    b.guard("brake_cmd", "1", brake_cmd - 0.5)
+    b.guard("motor_speed", "rad/s", speed)
+    b.guard("brake_slip_up", "N m", -holding - capacity, "> 0: the held torque lifts the drum past capacity")
+    b.guard("brake_slip_down", "N m", holding - capacity, "> 0: the load pulls the drum past capacity")
+    b.transition("brake engaged, drum hoisting", "brake", 0, 1, {"brake_cmd": 1, "motor_speed": 1})
+    b.transition("brake engaged, drum paying out", "brake", 0, 2, {"brake_cmd": 1, "motor_speed": -1})
+    b.transition("brake engaged at rest", "brake", 0, 3, {"brake_cmd": 1, "motor_speed": 0}, resets=("hold",))
+    b.transition("brake stops the drum", "brake", 1, 3, {"motor_speed": -1}, resets=("hold",))
+    b.transition("brake stops the drum", "brake", 2, 3, {"motor_speed": 1}, resets=("hold",))
+    b.transition("brake slips (load beyond holding capacity)", "brake", 3, 2, {"brake_slip_down": 1})
+    b.transition("brake slips (load beyond holding capacity)", "brake", 3, 1, {"brake_slip_up": 1})
+    for source in (1, 2, 3):
+        b.transition("brake released", "brake", source, 0, {"brake_cmd": -1}, resets=("release",))
+    b.reset("hold", speed, 0)
+    b.reset("release", integrator, holding)
+
+    b.initial(theta, drum_angle_for(b.param("winch.initial_cable_on_drum", "m"), radius, diameter, turns) / gear)
+    b.initial(speed, 0)
+    b.initial(integrator, holding, static=True)
+
+    b.output("motor_speed", "rad/s", speed)
+    b.output("motor_speed_ref", "rad/s", reference, "w_d of (6.1)")
+    b.output("speed_cmd", "rad/s", speed_cmd)
+    b.output("hc_ref", "rad/s", hc)
+    b.output("ct_ref", "rad/s", ct)
+    b.output("speed_error", "1", (reference - speed) / rated_speed, "(w_d - w_m) / w_r")
+    b.output("motor_torque", "N m", motor_torque)
+    b.output("torque_use", "1", ca.fabs(motor_torque) / ca.fmax(limit, 1), "|T| / T_lim")
+    b.output("torque_cmd", "N m", command)
+    b.output("torque_limit", "N m", limit)
+    b.output("brake_torque", "N m", ca.if_else(brake == 3, load_torque, brake_applied), "torque the brake applies")
+    b.output("brake", "1", brake)
+    b.output("cable_on_drum", "m", on_drum)
+    b.output("drum_layer", "1", ca.floor(theta_w / (2 * ca.pi * turns)))
+    b.output("paid_out_length", "m", length)
+    b.output("line_speed", "m/s", layer_radius * gear * speed, "hoisting speed of the cable (> 0 hoists)")
+    b.output("load_torque", "N m", load_torque, "n r F_boom at the motor")
+    b.output("motor_power", "W", motor_torque * speed)
+    b.output("drive_inertia", "kg m^2", inertia)
