@@ -107,6 +107,24 @@ int cs_jac_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw,
 #define cs_jac_SZ_RES 1
 #define cs_jac_SZ_IW 0
 #define cs_jac_SZ_W 0
+int cs_reset(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int cs_reset_checkout(void);
+void cs_reset_release(int mem);
+void cs_reset_incref(void);
+void cs_reset_decref(void);
+casadi_int cs_reset_n_in(void);
+casadi_int cs_reset_n_out(void);
+casadi_real cs_reset_default_in(casadi_int i);
+const char* cs_reset_name_in(casadi_int i);
+const char* cs_reset_name_out(casadi_int i);
+const casadi_int* cs_reset_sparsity_in(casadi_int i);
+const casadi_int* cs_reset_sparsity_out(casadi_int i);
+int cs_reset_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int cs_reset_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define cs_reset_SZ_ARG 5
+#define cs_reset_SZ_RES 1
+#define cs_reset_SZ_IW 0
+#define cs_reset_SZ_W 0
 void model_casadi_version(int* major, int* minor, int* patch);
 int model_casadi_int_size(void);
 int model_casadi_real_size(void);
