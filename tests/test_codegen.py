@@ -113,7 +113,8 @@ def test_concurrent_builds_do_not_corrupt(tmp_path):
 
 
 def test_compiled_equals_symbolic(hydraulic_model, hydraulic_scenario):
-    functions = assemble(hydraulic_scenario.description).functions()
+    builder, close = assemble(hydraulic_scenario.description)
+    functions = builder.functions(close)
     p = hydraulic_scenario.parameters.vector(hydraulic_model.meta["params"])
     rng = np.random.default_rng(7)
     names = hydraulic_model.state_names
