@@ -21,6 +21,7 @@
 #endif
 
 #define MAX_INT(a, b) ((a) > (b) ? (a) : (b))
+#define SIGN(z) (((z) > 0.0) - ((z) < 0.0)) /* three-valued: a guard leaving exactly 0 is a change */
 #define WORK_REAL MAX_INT(MAX_INT(MAX_INT(ODE_SZ_W, OUT_SZ_W), MAX_INT(GUARDS_SZ_W, INIT_SZ_W)), \
                           MAX_INT(JAC_SZ_W, RESET_SZ_W))
 #define WORK_INT MAX_INT(MAX_INT(MAX_INT(ODE_SZ_IW, OUT_SZ_IW), MAX_INT(GUARDS_SZ_IW, INIT_SZ_IW)), \
@@ -93,6 +94,23 @@ static int step(double *x, const double *u0, const double *uh, const double *u34
     return RUN_DONE;
 }
 
+/* Whether a transition or termination of `rules` holds for guards z in mode m. Layout:
+ * rules[0] = count; per rule: mode index (-1: termination), from value, condition count n,
+ * then n pairs (guard index, sign in {-1, 0, +1}). Level-triggered, as the runtime's event
+ * iteration: the run stops after the first step at whose end some rule holds. */
+static int any_rule_holds(const double *rules, const double *m, const double *z) {
+    int count = (int)rules[0], r, c;
+    const double *rule = rules + 1;
+    for (r = 0; r < count; ++r) {
+        int mode = (int)rule[0], n = (int)rule[2], holds = mode < 0 || m[mode] == rule[1];
+        for (c = 0; c < n && holds; ++c)
+            holds = SIGN(z[(int)rule[3 + 2 * c]]) == (int)rule[4 + 2 * c];
+        if (holds) return 1;
+        rule += 3 + 2 * n;
+    }
+    return 0;
+}
+
 static int all_finite(const double *x) {
     int i;
     for (i = 0; i < NX; ++i)
@@ -108,16 +126,14 @@ int cranesim_step(double *x, const double *u, const double *p, const double *m, 
 }
 
 /* Up to n_steps steps; outputs into y_out after each step whose global index (out_phase + k + 1)
- * is a multiple of out_every; the guards after the last step are left in z_now. Only guards
- * with active[i] != 0 stop the run: those that some transition of the current mode reads. */
+ * is a multiple of out_every; the guards after the last step are left in z_now. The run stops
+ * (RUN_GUARD) after a step at whose end one of `rules` holds (see any_rule_holds). */
 int cranesim_run(double *x, double *x_prev, const double *p, const double *m, const double *u_tab,
                  long long n_steps, double h, int method, long long out_every, long long out_phase,
-                 const double *active, double *y_out, double *z_now, long long *steps_done) {
-    double z_start[NZ + 1];
+                 const double *rules, double *y_out, double *z_now, long long *steps_done) {
     long long k, n_out = 0;
-    int i, status;
+    int status;
     if (n_steps < 0 || out_every < 1) return RUN_BAD_ARGUMENT;
-    if (eval(EVAL_GUARDS, x, u_tab, p, m, z_start)) return RUN_EVAL_ERROR;
     for (k = 0; k < n_steps; ++k) {
         const double *row = u_tab + 3 * k * NU;
         memcpy(x_prev, x, sizeof(double) * NX);
@@ -130,8 +146,7 @@ int cranesim_run(double *x, double *x_prev, const double *p, const double *m, co
             if (eval(EVAL_OUT, x, row + 3 * NU, p, m, y_out + n_out * NY)) return RUN_EVAL_ERROR;
             ++n_out;
         }
-        for (i = 0; i < NZ; ++i)
-            if (active[i] != 0.0 && (z_now[i] > 0.0) != (z_start[i] > 0.0)) return RUN_GUARD;
+        if (any_rule_holds(rules, m, z_now)) return RUN_GUARD;
     }
     *steps_done = n_steps;
     return RUN_DONE;

@@ -102,10 +102,10 @@ def add_payload(b: HybridModelBuilder, couplings, description: dict) -> None:
     in_air = z_b - length - geometry.height > z_w
     submerged_volume = ca.if_else(in_air, 0, geometry.volume)
     cable_in_water = ca.if_else(in_air, 0, 0.5 * length)
-    z0 = (length / cable.stiffness(length) * (water.density * (submerged_volume + cable.area * cable_in_water)
+    z0 = (1 / cable.stiffness(length) * (water.density * (submerged_volume + cable.area * cable_in_water)
                                               - mass - half_cable) * gravity + z_b - length)   # (4.69)
-    b.initial(z, z0, static=True)
-    b.initial(vz, vz_b, static=True)                                                          # (4.72)
+    b.initial(z, ca.if_else(contact == 1, z_d + geometry.height, z0), static=True)          # (4.73)
+    b.initial(vz, ca.if_else(contact == 1, vz_d, vz_b), static=True)                         # (4.72), (4.74)
 
     static_hook = (mass + half_cable - water.density * (hydro["submerged_volume"] + cable.area * submerged_load)) * gravity
     static_boom = (mass + 2 * half_cable - water.density * (hydro["submerged_volume"]

@@ -4,7 +4,10 @@ Maths contract (thesis Ch. 6 and 5.8, corrections in docs/model.md):
 
     w_d = Speed_d + HC_d + CT_d                                                  (6.1)
     HC_d = e_HC (-z_b' / (r n))      r: radius of the cable's current layer     (6.2)-(6.6)
-    CT_d = e_CT i(Speed_d) K_CT (F_d - F_meas),  K_CT = k_CT / (n r E A_c / L_c)  (6.7), (6.16)
+    CT_d = e_CT i(Speed_d) clip(K_CT (F_d - F_meas), +-w_CT),  K_CT = k_CT / (n r E A_c / L_c)
+                                                                                  (6.7), (6.16)
+    w_CT: the haul-in speed limit of constant tension (not in the thesis: without it CT pulls the
+      slack in at full motor speed and jerks the load off the deck when the cable tightens)
     i(Speed_d) = max(0, 1 - |Speed_d| / (0.01 w_r)): constant tension fades out as the operator
       commands a speed (the thesis's interlock, made continuous)
     T_c = k_p (w_d - w_m) + I,   I' = k_i (w_d - w_m) - k_lim (T_c - T)            (5.27) corrected
@@ -21,10 +24,11 @@ import casadi as ca
 
 
 def speed_reference(speed_cmd, hc_enable, ct_enable, boom_tip_vz, radius, gear, tension_target,
-                    tension_measured, stiffness, ct_gain, rated_speed):
+                    tension_measured, stiffness, ct_gain, ct_speed_limit, rated_speed):
     hc = hc_enable * (-boom_tip_vz / (radius * gear))
     interlock = ca.fmax(0, 1 - ca.fabs(speed_cmd) / (0.01 * rated_speed))
-    ct = ct_enable * interlock * ct_gain / (gear * radius * stiffness) * (tension_target - tension_measured)
+    ct_raw = ct_gain / (gear * radius * stiffness) * (tension_target - tension_measured)
+    ct = ct_enable * interlock * ca.fmin(ca.fmax(ct_raw, -ct_speed_limit), ct_speed_limit)
     return speed_cmd + hc + ct, hc, ct
 
 

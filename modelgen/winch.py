@@ -89,7 +89,8 @@ def add_winch(b: HybridModelBuilder, couplings) -> None:
     stiffness = b.param("cable.youngs_modulus", "Pa") * b.param("cable.area", "m^2") / length
     reference, hc, ct = speed_reference(speed_cmd, hc_enable, ct_enable, couplings.get("boom_tip_vz"), layer_radius,
                                         gear, tension_target, measured, stiffness,
-                                        b.param("speed_control.ct_gain", "1"), rated_speed)
+                                        b.param("speed_control.ct_gain", "1"),
+                                        b.param("speed_control.ct_speed_limit", "rad/s"), rated_speed)
     command, torque, integrator_rate = pi_controller(
         speed, reference, integrator, inertia, damping, b.param("speed_control.natural_frequency", "rad/s"),
         b.param("speed_control.antiwindup_gain", "1/s"), limit)

@@ -8,7 +8,8 @@ library is missing, builds it through the one entry point cranesim.modelgen.buil
 
     eval(kind, x, u, p, m)                 kind in ode, out, guards, init, jac
     reset(names, x, u, p, m)               the state after the named resets of a transition
-    run(x, x_prev, p, m, u_table, n, h, method, out_every, out_phase, active, y_out, z) -> (status, steps)
+    run(x, x_prev, p, m, u_table, n, h, method, out_every, out_phase, y_out, z) -> (status, steps);
+                                           stops after a step where a transition or termination holds
     Stepper.step(dt): one step of x in place with inputs u held, no allocation per call
 """
 from __future__ import annotations
@@ -87,7 +88,20 @@ class CompiledModel:
         self._step.argtypes = [_P, _P, _P, _P, ctypes.c_double, ctypes.c_int]
         self._step.restype = ctypes.c_int
         self._steps_done = np.zeros(1, dtype=np.int64)
+        self.rules = self._rules()
         self._empty = np.zeros(1)
+
+    def _rules(self) -> np.ndarray:
+        """The transitions and terminations of model.json in the driver's flat layout."""
+        flat = []
+        for rule in self.meta["transitions"]:
+            conditions = [(self.guard_names.index(g), s) for g, s in rule["when"].items()]
+            flat += [self.mode_names.index(rule["mode"]), rule["from"], len(conditions)]
+            flat += [v for pair in conditions for v in pair]
+        for rule in self.meta["terminations"]:
+            flat += [-1, 0, 1, self.guard_names.index(rule["guard"]), rule["sign"]]
+        count = len(self.meta["transitions"]) + len(self.meta["terminations"])
+        return np.array([count] + flat, dtype=float)
 
     def _m(self, m) -> np.ndarray:
         return np.ascontiguousarray(m, dtype=float) if self.nm else self._empty
@@ -110,10 +124,10 @@ class CompiledModel:
             raise ModelError(f"evaluating the reset of {self.name} failed")
         return res
 
-    def run(self, x, x_prev, p, m, u_table, n_steps, h, method, out_every, out_phase, active, y_out, z_now):
+    def run(self, x, x_prev, p, m, u_table, n_steps, h, method, out_every, out_phase, y_out, z_now):
         """Advance x in place; see driver.c. Returns (status, steps done)."""
         status = self._run(_address(x), _address(x_prev), _address(p), _address(m), _address(u_table),
-                           n_steps, h, method, out_every, out_phase, _address(active), _address(y_out),
+                           n_steps, h, method, out_every, out_phase, _address(self.rules), _address(y_out),
                            _address(z_now), _address(self._steps_done))
         if status < 0:
             raise ModelError(f"the compiled run of {self.name} failed (status {status})")

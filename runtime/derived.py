@@ -298,7 +298,7 @@ def derive(structure: dict, primary: dict) -> tuple[dict, list]:
     if "winch.gear_ratio" in primary:
         values.update(_winch(primary, structure))
     for key in ("cable.diameter", "cable.area", "cable.mass_per_length", "cable.youngs_modulus", "cable.damping_ratio",
-                "speed_control.natural_frequency", "speed_control.antiwindup_gain", "speed_control.ct_gain",
+                "speed_control.natural_frequency", "speed_control.antiwindup_gain", "speed_control.ct_gain", "speed_control.ct_speed_limit",
                 "hydrodynamics.water_density"):
         if key in primary:
             values[key] = primary[key]

@@ -32,17 +32,19 @@ class Schedule:
         return [c[0] for c in self.changes if c[2] == "step"]
 
     def evaluate(self, t: np.ndarray, side: str = "right") -> np.ndarray:
+        """Values at the increasing times t (the runtime's stage times are sorted)."""
         t = np.asarray(t, dtype=float)
         out = np.full(t.shape, float(self.initial))
         for start, target, shape, duration in self.changes:
-            before = out.copy()
             if shape == "step":
-                after = t > start if side == "left" else t >= start
-                out = np.where(after, target, before)
-            else:
-                s = np.clip((t - start) / duration, 0.0, 1.0)
-                weight = s if shape == "ramp" else s * s * (3.0 - 2.0 * s)
-                out = before + weight * (target - before)
+                first = np.searchsorted(t, start, side="right" if side == "left" else "left")
+                out[first:] = target
+                continue
+            begin, end = np.searchsorted(t, [start, start + duration])
+            s = (t[begin:end] - start) / duration
+            weight = s if shape == "ramp" else s * s * (3.0 - 2.0 * s)
+            out[begin:end] += weight * (target - out[begin:end])
+            out[end:] = target
         return out
 
 
@@ -54,14 +56,19 @@ class Harmonic:
     def breakpoints(self) -> list[float]:
         return []
 
-    def derivatives(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def derivatives(self, t: np.ndarray, trig: dict | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(u, u', u''); trig caches (sin, cos) per (omega, phase) across signals at the same times."""
         t = np.asarray(t, dtype=float)
+        trig = {} if trig is None else trig
         value, rate, acc = np.full(t.shape, float(self.offset)), np.zeros(t.shape), np.zeros(t.shape)
         for amplitude, omega, phase in self.components:
-            arg = omega * t + phase
-            value += amplitude * np.sin(arg)
-            rate += amplitude * omega * np.cos(arg)
-            acc -= amplitude * omega ** 2 * np.sin(arg)
+            if (omega, phase) not in trig:
+                arg = omega * t + phase
+                trig[(omega, phase)] = (np.sin(arg), np.cos(arg))
+            sin, cos = trig[(omega, phase)]
+            value += amplitude * sin
+            rate += amplitude * omega * cos
+            acc -= amplitude * omega ** 2 * sin
         return value, rate, acc
 
     def evaluate(self, t: np.ndarray, side: str = "right") -> np.ndarray:

@@ -108,12 +108,14 @@ class Simulator:
                 table[:, column] = signal.initial
                 continue
             table[:, column] = signal.evaluate(times)
-            if left_end:
+            if left_end and signal.breakpoints():
                 table[-1, column] = signal.evaluate(times[-1:], side="left")[0]
         if self._vessel_slice is not None:
             table[:, self._vessel_slice] = self.scenario.vessel.channels(times)
+        trig = {}
         for columns, motion in self._motions:
-            table[:, columns] = np.column_stack(motion.derivatives(times))
+            for column, values in zip(columns, motion.derivatives(times, trig)):
+                table[:, column] = values
         return table
 
     def _stage_times(self, t_a: float, h: float, n: int) -> np.ndarray:
@@ -121,14 +123,20 @@ class Simulator:
         return np.append((grid[:, None] + h * STAGE_FRACTIONS[None, :]).ravel(), t_a + h * n)
 
     # state ---------------------------------------------------------------------------------
-    def initial_state(self) -> np.ndarray:
+    def initial_state(self, x: np.ndarray | None = None) -> np.ndarray:
+        """The consistent initial state for the current modes (init applied to a fixed point)."""
         names = self.model.state_names
+        if x is not None:
+            return self._settle_init(x)
         x = np.zeros(self.model.nx)
         q, dq = self.scenario.initial["q"], self.scenario.initial["dq"]
         if "q1" in names:
             for i, (qi, dqi) in enumerate(zip(q, dq)):
                 x[names.index(f"q{i + 1}")] = qi
                 x[names.index(f"dq{i + 1}")] = dqi
+        return self._settle_init(x)
+
+    def _settle_init(self, x: np.ndarray) -> np.ndarray:
         u0 = self.inputs(np.array([self.t_start]))[0]
         for _ in range(10):  # init expressions may depend on other initial values: iterate to a fixed point
             x_new = self.model.eval("init", x, u0, self.p, self.mode)
@@ -193,28 +201,37 @@ class Simulator:
         table = self.inputs(self._stage_times(t_a, h, 1), left_end=True)
         started = time.perf_counter()
         status, _ = self.model.run(x_end, x_prev, self.p, self.mode, table, 1, h, self.method, 1 << 62, 0,
-                                   self._active, self._y_scratch, z_end)
+                                   self._y_scratch, z_end)
         self._compiled_s += time.perf_counter() - started
         self._partial_steps += 1
         return status, x_end, z_end
 
     def _advance_interval(self, x, t_a, t_b):
-        """Integrate (t_a, t_b], at most one grid step, locating and handling guard crossings."""
+        """Integrate (t_a, t_b], at most one grid step, locating and handling guard crossings.
+
+        Every crossing of an active guard is located in turn (a crossing that fires nothing may
+        be followed by one that does, in the same step); the transitions are level-triggered,
+        so the event iteration runs at each located crossing and at t_b.
+        """
+        nz = self.model.nz
         for _ in range(50):
-            z_a = self._guards(x, t_a) > 0
+            z_a = self._guards(x, t_a)
             status, x_end, z_end = self._single_step(x, t_a, t_b - t_a)
             if status == RUN_NONFINITE:
                 return status, x_end
-            active = self._active[:self.model.nz] != 0
-            if np.array_equal((z_end[:self.model.nz] > 0)[active], z_a[:self.model.nz][active]) \
-                    or not self._fires(z_end):
+            if not self._fires(z_end):
                 return RUN_DONE, x_end
-            t_event, x_hi = self._locate(x, t_a, t_b - t_a, self._guards(x, t_a), z_end, x_end)
+            active = self._active[:nz] != 0
+            if np.array_equal(np.sign(z_end[:nz])[active], np.sign(z_a[:nz])[active]):
+                _, x_end = self._event_iteration(t_b, x_end)  # a rule holds without a crossing to locate
+                return RUN_DONE, x_end
+            t_event, x_hi = self._locate(x, t_a, t_b - t_a, z_a, z_end, x_end)
             changed, x_hi = self._event_iteration(t_event, x_hi)
-            if not changed:
-                return RUN_DONE, x_end
-            self._check_chattering(t_event)
+            if changed:
+                self._check_chattering(t_event)
             x, t_a = x_hi, t_event
+            if t_b - t_a <= EVENT_TOLERANCE:
+                return RUN_DONE, x
         raise SimulationError(f"t = {t_a:.6f} s: more than 50 events inside one step (chattering)")
 
     def _locate(self, x, t_a, h, z_a, z_b, x_b):
@@ -225,14 +242,14 @@ class Simulator:
         """
         nz = self.model.nz
         active = self._active[:nz] != 0
-        signs_a = z_a[:nz] > 0
+        signs_a = np.sign(z_a[:nz])
         lo, hi, z_lo, z_hi, x_hi = 0.0, h, z_a[:nz], z_b[:nz], x_b
 
         def crossed(z):
-            return not np.array_equal((z > 0)[active], signs_a[active])
+            return not np.array_equal(np.sign(z)[active], signs_a[active])
 
         def first_guard(z_left, z_right):
-            changed = np.flatnonzero(((z_right > 0) != signs_a) & active)
+            changed = np.flatnonzero((np.sign(z_right) != signs_a) & active)
             estimate = z_left[changed] / (z_left[changed] - z_right[changed])
             return changed[np.argmin(estimate)]
 
@@ -247,7 +264,7 @@ class Simulator:
             z_mid = z_mid[:nz]
             if status == RUN_NONFINITE or crossed(z_mid):
                 hi, x_hi, z_hi = theta, x_mid, z_mid
-                if status != RUN_NONFINITE and (z_mid[g] > 0) == signs_a[g]:
+                if status != RUN_NONFINITE and np.sign(z_mid[g]) == signs_a[g]:
                     g = first_guard(z_lo, z_hi)  # another guard crossed first
                     f_lo, side = z_lo[g], 0
                 f_hi = z_hi[g] if status != RUN_NONFINITE else -f_lo
@@ -319,7 +336,11 @@ class Simulator:
 
         k = 0
         try:
-            _, x = self._event_iteration(self.t_start, x)
+            for _ in range(5):  # modes and initial state decide each other (slack, landed, brake)
+                changed, x = self._event_iteration(self.t_start, x)
+                if not changed:
+                    break
+                x = self.initial_state(x)
             self._check_initial_state(x)
             record(0, x)
             while k < self.n_steps:
@@ -342,10 +363,11 @@ class Simulator:
                 table = self.inputs(self._stage_times(self.t_start + k * dt, dt, n), left_end=True)
                 chunk_started = time.perf_counter()
                 status, done = model.run(x, x_prev, self.p, self.mode, table, n, dt, self.method,
-                                         self.out_every, k, self._active, self._y_scratch, z_now)
+                                         self.out_every, k, self._y_scratch, z_now)
                 self._compiled_s += time.perf_counter() - chunk_started
                 first = -(-(k + 1) // self.out_every) * self.out_every  # first output step index
-                n_rec = max(0, (k + done) // self.out_every - (first // self.out_every) + 1) if first <= k + done else 0
+                last = k + done - (1 if status == RUN_NONFINITE else 0)  # no output for a failed step
+                n_rec = max(0, last // self.out_every - (first // self.out_every) + 1) if first <= last else 0
                 if n_rec:
                     row0 = first // self.out_every
                     y_out[row0:row0 + n_rec] = self._y_scratch[:n_rec]
@@ -357,7 +379,6 @@ class Simulator:
                     raise FloatingPointError
                 if status == RUN_GUARD:
                     k_cross = k + done - 1
-                    mode_before = self.mode.copy()
                     status, x_new = self._advance_interval(x_prev, self.t_start + k_cross * dt,
                                                            self.t_start + (k_cross + 1) * dt)
                     if status == RUN_NONFINITE:
@@ -366,9 +387,8 @@ class Simulator:
                         x = x_prev
                         raise FloatingPointError
                     k = k_cross + 1
-                    if not np.array_equal(mode_before, self.mode):
-                        x = x_new
-                        record(k, x)
+                    x = x_new
+                    record(k, x)  # the step was redone through its events: replace the driver's output
                     continue
                 k = k_stop
                 if progress:

@@ -18,7 +18,7 @@ Contract: evaluate_check(check, result, context) -> {"name", "expected", "measur
                       (range_unit); with `below_case`, it must be below that case's value
       monotonic       `channel` never increases (or decreases) by more than `tolerance` after `start`
       relative_to_case  statistic of `channel` over a window, compared (op) with factor x the
-                      same statistic in another case's run
+                      same statistic in another case's run (or this one's), over compare_start/end
     informative = true: reported beside the thesis's number but not counted as pass or fail
     (used where our model is more correct than the thesis and the difference is explained).
 """
@@ -36,6 +36,7 @@ from .units import UNITS
 STATISTICS = {
     "final": lambda v: v[-1], "initial": lambda v: v[0], "min": np.min, "max": np.max,
     "max_abs": lambda v: np.max(np.abs(v)), "ptp": np.ptp, "mean": np.mean,
+    "max_step": lambda v: np.max(np.abs(np.diff(v))),
 }
 
 
@@ -149,7 +150,8 @@ def evaluate_check(check: dict, result: Result, context: dict) -> dict:
             raise InputError("checks.case", check["case"], "a case run in the same validation")
         statistic = STATISTICS[check.get("statistic", "ptp")]
         mine = float(statistic(_window(result, check["channel"], check.get("start"), check.get("end"))))
-        theirs = float(statistic(_window(other, check["channel"], check.get("start"), check.get("end"))))
+        theirs = float(statistic(_window(other, check["channel"], check.get("compare_start", check.get("start")),
+                                         check.get("compare_end", check.get("end")))))
         measured = mine / theirs if theirs else math.inf
         unit = f"x {check['case']}"
         note = f"{mine:.4g} against {theirs:.4g}"
@@ -219,7 +221,7 @@ def run_validation(names: list[str] | None, out: Path, json_path: str | None = N
         scenario = load_scenario(name)
         for check in scenario.checks:  # cases another case's checks refer to run first
             other = check.get("case") or check.get("below_case")
-            if other and other not in context:
+            if other and other not in context and other != name:
                 context[other] = _simulate(load_scenario(other))
         try:
             result = _simulate(scenario)

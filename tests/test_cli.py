@@ -67,13 +67,24 @@ def test_malformed_scenario_files(tmp_path, capsys):
 
 
 def test_divergence_stops_with_a_message_and_keeps_the_results(tmp_path, capsys):
+    # friction so strong (decay by 1e-300 in 5 s) that an explicit 0.1 s step is unstable
+    code, out, err = run_cli(capsys, "run", "thesis-7.2-1", "--out", str(tmp_path), "--dt", "0.1", "--set",
+                             "crane.friction_decay_ratio=1e-300", "--set", "simulation.output_interval=0.1")
+    assert code == 1
+    assert "stopped being finite after t = 0.4000 s" in err and "dq2" in err
+    frame = pd.read_csv(tmp_path / "timeseries.csv")
+    assert list(frame["t"]) == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4])  # every output up to the last finite step
+    assert frame.notna().all().all()
+    assert len(frame.drop_duplicates(subset=list(frame.columns[1:]))) == len(frame)  # no stale rows
+    assert json.loads((tmp_path / "summary.json").read_text())["status"] == "diverged"
+
+
+def test_an_unstable_hydraulic_run_stops_at_the_end_stop_guard(tmp_path, capsys):
     code, out, err = run_cli(capsys, "run", "thesis-7.3-1", "--out", str(tmp_path), "--set",
                              "hydraulics.bulk_modulus=1e13")
     assert code == 1
-    assert "stopped being finite after t =" in err and "p1_j2" in err
-    frame = pd.read_csv(tmp_path / "timeseries.csv")
-    assert len(frame) >= 1 and frame.notna().all().all()
-    assert json.loads((tmp_path / "summary.json").read_text())["status"] == "diverged"
+    assert "ran through its buffer zone" in err and "try a smaller dt" in err
+    assert json.loads((tmp_path / "summary.json").read_text())["status"] == "stopped"
 
 
 def test_params_prints_derived_values_beside_the_thesis(capsys):

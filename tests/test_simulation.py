@@ -93,8 +93,7 @@ def test_step_api_matches_the_compiled_run(hydraulic_model, hydraulic_scenario):
     x = x0.copy()
     table = np.tile(u, (301, 1))
     status, done = hydraulic_model.run(x, np.zeros_like(x), sim.p, sim.mode, table, 100, 0.01, 1, 1 << 62, 0,
-                                       np.ones(hydraulic_model.nz), np.zeros((1, hydraulic_model.ny)),
-                                       np.zeros(hydraulic_model.nz))
+                                       np.zeros((1, hydraulic_model.ny)), np.zeros(hydraulic_model.nz))
     assert (status, done) == (0, 100)
     assert np.array_equal(x, stepper.x)
     assert stepper.x[hydraulic_model.state_names.index("spool_j2")] == pytest.approx(0.5, abs=1e-3)
