@@ -45,6 +45,7 @@ def model_hash(functions: dict[str, ca.Function], tools: dict) -> str:
         digest.update(functions[key].serialize().encode())
     digest.update(f"casadi={ca.__version__};modelgen={MODELGEN_VERSION}".encode())
     digest.update(canonical_json(tools).encode())
+    digest.update((SOURCE_DIR / "driver.c").read_bytes())  # compiled into the same library
     return digest.hexdigest()
 
 
@@ -121,13 +122,17 @@ def render_model(description: dict) -> tuple[dict[str, str], dict]:
 
 
 def generate_model(description: dict, directory: Path) -> dict:
-    """Write the generated sources and model.json into directory (atomically, model.json last)."""
+    """Write the generated sources into directory (atomically); returns model.json's content."""
     files, meta = render_model(description)
     directory.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
         _atomic_write(directory / name, text)
-    _atomic_write(directory / "model.json", json.dumps(meta, indent=1, sort_keys=False) + "\n")
     return meta
+
+
+def write_meta(directory: Path, meta: dict) -> None:
+    """model.json last: it marks a complete build."""
+    _atomic_write(directory / "model.json", json.dumps(meta, indent=1, sort_keys=False) + "\n")
 
 
 def compile_model(directory: Path, meta: dict) -> Path:
@@ -160,10 +165,10 @@ def ensure_model(description: dict, root: Path) -> Path:
         status = model_status(description, directory)
         if status in ("missing", "stale"):
             meta = generate_model(description, directory)
-        else:
-            meta = json.loads((directory / "model.json").read_text())
-        if status != "ok":
             compile_model(directory, meta)
+            write_meta(directory, meta)
+        elif status == "unbuilt":
+            compile_model(directory, json.loads((directory / "model.json").read_text()))
     return directory / "model.json"
 
 

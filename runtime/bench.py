@@ -47,12 +47,14 @@ def step_cost_us(model, simulator: Simulator, calls: int = 10_000, blocks: int =
 
 def bench(scenario_name: str, dt: float | None = None, repeat: int = 7, integrator: str | None = None) -> dict:
     started = time.perf_counter()
-    scenario = load_scenario(scenario_name)
+    overrides = ([f"simulation.dt={dt!r}"] if dt is not None else []) + (
+        [f'simulation.integrator="{integrator}"'] if integrator else [])
+    scenario = load_scenario(scenario_name, overrides)
     model = load_model(scenario.description)
     setup_s = time.perf_counter() - started
     runs = []
     for _ in range(repeat):
-        simulator = Simulator(model, scenario, dt=dt, integrator=integrator)
+        simulator = Simulator(model, scenario)
         runs.append(simulator.run().stats)
     median = {key: statistics.median(run[key] for run in runs) for key in ("wall_s", "compiled_s", "python_s")}
     last = runs[-1]

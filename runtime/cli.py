@@ -46,12 +46,21 @@ def _print_summary(summary: dict, out: Path) -> None:
     print(f"  results in {out}/ (timeseries.csv, events.csv, summary.json)")
 
 
-def _simulate(scenario, dt=None, integrator=None, progress=None):
+def _simulate(scenario, progress=None):
     from .compiled_model import load_model
     from .simulator import Simulator
 
-    model = load_model(scenario.description)
-    return Simulator(model, scenario, dt=dt, integrator=integrator).run(progress=progress)
+    return Simulator(load_model(scenario.description), scenario).run(progress=progress)
+
+
+def _overrides(args) -> list[str]:
+    """--set items, with --dt and --integrator as the scenario keys they stand for (validated alike)."""
+    items = list(args.set or [])
+    if getattr(args, "dt", None) is not None:
+        items.append(f"simulation.dt={args.dt!r}")
+    if getattr(args, "integrator", None):
+        items.append(f'simulation.integrator="{args.integrator}"')
+    return items
 
 
 def cmd_run(args) -> int:
@@ -59,12 +68,12 @@ def cmd_run(args) -> int:
     from .results import summary_dict, write_results
     from .scenario import load_scenario
 
-    scenario = load_scenario(args.scenario, args.set)
+    scenario = load_scenario(args.scenario, _overrides(args))
     out = Path(args.out or DEFAULT_OUT / scenario.name)
     progress = _progress if sys.stderr.isatty() else None
     status = 0
     try:
-        result = _simulate(scenario, args.dt, args.integrator, progress)
+        result = _simulate(scenario, progress)
     except SimulationError as error:
         if error.result is None:
             raise

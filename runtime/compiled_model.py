@@ -187,4 +187,8 @@ def load_model(description: dict, root: Path | None = None, regenerate: bool = T
         from cranesim.modelgen.build import ensure_model  # the one entry point into the generator
 
         ensure_model(description, directory.parent)
-    return CompiledModel(directory)
+    model = CompiledModel(directory)
+    if model.meta["description"] != description:
+        raise ModelError(f"{directory} holds a model of another structure (rebuilt by another process?): "
+                         f"run again, or give this structure its own model name ([model] name)")
+    return model

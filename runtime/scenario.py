@@ -23,8 +23,11 @@ validated like the file; errors name the key, the value and what is allowed.
 from __future__ import annotations
 
 import difflib
+import hashlib
+import json
 import math
 import tomllib
+from functools import lru_cache
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -43,6 +46,7 @@ MOTION_SOURCES = {"boom_tip": "boom_tip", "surface": "surface", "waves": "wave"}
 SIMULATION_DEFAULTS = {"duration": 10.0, "dt": 0.01, "integrator": "bs3", "output_interval": 0.05,
                        "t_start": 0.0}
 INTEGRATORS = ("bs3", "rk4")
+MAX_STEPS, MAX_OUTPUT_ROWS = 1e9, 2e7
 SI_DIMENSION = {"N": "force", "N m": "torque", "1": "dimensionless", "rad": "angle", "m": "length",
                 "m/s": "speed", "rad/s": "angular_rate", "Pa": "pressure"}
 
@@ -64,18 +68,37 @@ class Scenario:
     checks: list[dict] = field(default_factory=list)
     source: str = ""
 
+    custom_name: bool = False
+
     @property
     def description(self) -> dict:
-        """The structural description that decides the generated model."""
-        structure = self.parameters.structure
-        description = {"name": self.model_name, "modules": self.modules,
-                       "crane": {"joints": structure["joints"], "alpha_deg": structure["alpha_deg"]}}
-        if "hydraulics" in self.modules:
-            description["hydraulics"] = {"joints": structure["hydraulic_joints"]}
-        if "payload" in self.modules:
-            geometry = structure["payload"]
-            description["payload"] = {"geometry": geometry["name"], "breakpoints": geometry["breakpoints"]}
-        return description
+        """The structural description that decides the generated model.
+
+        A structure other than the shipped preset's gets its own model directory (name plus a
+        short hash), so that it neither overwrites the shipped generated code nor collides with
+        another structure; [model] name overrides this.
+        """
+        description = structural_description(self.modules, self.parameters.structure)
+        name = self.model_name
+        if not self.custom_name and description != _shipped_description(tuple(self.modules)):
+            name += "_" + hashlib.sha256(json.dumps(description, sort_keys=True).encode()).hexdigest()[:8]
+        return {"name": name, **description}
+
+
+def structural_description(modules: list[str], structure: dict) -> dict:
+    description = {"modules": list(modules),
+                   "crane": {"joints": structure["joints"], "alpha_deg": structure["alpha_deg"]}}
+    if "hydraulics" in modules:
+        description["hydraulics"] = {"joints": structure["hydraulic_joints"]}
+    if "payload" in modules:
+        geometry = structure["payload"]
+        description["payload"] = {"geometry": geometry["name"], "breakpoints": geometry["breakpoints"]}
+    return description
+
+
+@lru_cache(maxsize=16)
+def _shipped_description(modules: tuple[str, ...]) -> dict:
+    return structural_description(list(modules), load_parameters("thesis").structure)
 
 
 def shipped_scenarios() -> dict[str, Path]:
@@ -170,6 +193,10 @@ def _schedule(key: str, entry, dimension: str, si_unit: str) -> Schedule:
         if extra or ("ramp" in change and "smooth" in change):
             raise InputError(where, change, "keys t, value and at most one of ramp, smooth", what="table")
         shape = "ramp" if "ramp" in change else "smooth" if "smooth" in change else "step"
+        for field_name in ("t", shape) if shape != "step" else ("t",):
+            value = change[field_name]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InputError(f"{where}.{field_name}", value, "a finite number of seconds")
         duration = float(change.get(shape, 0.0)) if shape != "step" else 0.0
         if shape != "step" and not duration > 0:
             raise InputError(f"{where}.{shape}", change[shape], "a duration > 0 s")
@@ -193,10 +220,12 @@ def _harmonic(key: str, entry, dimension: str, si_unit: str) -> Harmonic:
     amplitude = _quantity(f"{key}.amplitude", entry.get("amplitude", 0.0), dimension, unit)
     if ("frequency" in entry) == ("period" in entry):
         raise InputError(key, entry, "exactly one of frequency [rad/s] and period [s]")
-    omega = (_quantity(f"{key}.frequency", entry["frequency"], "frequency", "rad/s") if "frequency" in entry
-             else 2 * math.pi / _quantity(f"{key}.period", entry["period"], "time", "s"))
-    if omega <= 0:
-        raise InputError(f"{key}.frequency", entry.get("frequency", entry.get("period")), "a value > 0")
+    which = "frequency" if "frequency" in entry else "period"
+    value = _quantity(f"{key}.{which}", entry[which], "frequency" if which == "frequency" else "time",
+                      "rad/s" if which == "frequency" else "s")
+    if not value > 0:
+        raise InputError(f"{key}.{which}", entry[which], "a value > 0")
+    omega = value if which == "frequency" else 2 * math.pi / value
     phase = _quantity(f"{key}.phase", entry.get("phase", 0.0), "angle", "deg")
     return Harmonic(offset, [(amplitude, omega, phase)])
 
@@ -224,14 +253,19 @@ def _simulation(raw: dict) -> dict:
         value = sim[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0 or not math.isfinite(value):
             raise InputError(f"simulation.{key}", value, "a finite number of seconds > 0")
-    if not isinstance(sim["t_start"], (int, float)) or isinstance(sim["t_start"], bool):
-        raise InputError("simulation.t_start", sim["t_start"], "a number of seconds")
+    if not isinstance(sim["t_start"], (int, float)) or isinstance(sim["t_start"], bool) \
+            or not math.isfinite(sim["t_start"]):
+        raise InputError("simulation.t_start", sim["t_start"], "a finite number of seconds")
     if sim["dt"] > sim["duration"]:
         raise InputError("simulation.dt", sim["dt"], f"at most the duration ({sim['duration']} s)")
     ratio = sim["output_interval"] / sim["dt"]
     if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
         raise InputError("simulation.output_interval", sim["output_interval"],
                          f"a whole multiple of dt = {sim['dt']} s")
+    if sim["duration"] / sim["dt"] > MAX_STEPS or sim["duration"] / sim["output_interval"] > MAX_OUTPUT_ROWS:
+        raise InputError("simulation.duration", sim["duration"],
+                         f"at most {MAX_STEPS:.0e} steps and {MAX_OUTPUT_ROWS:.0e} output rows "
+                         f"(raise dt or output_interval)")
     return {k: (float(v) if k != "integrator" else v) for k, v in sim.items()}
 
 
@@ -252,6 +286,11 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
     if unknown:
         name = sorted(unknown)[0]
         raise InputError(name, raw[name], f"top-level keys {', '.join(sorted(TOP_KEYS))}", what="key")
+    for name in TOP_KEYS - {"name", "title", "thesis", "about", "checks"}:
+        if name in raw and not isinstance(raw[name], dict):
+            raise InputError(name, raw[name], f"a table [{name}] of keys, not a single value")
+    if not isinstance(raw.get("checks", []), list) or any(not isinstance(c, dict) for c in raw.get("checks", [])):
+        raise InputError("checks", raw.get("checks"), "a list of [[checks]] tables")
 
     model = raw.get("model", {})
     modules = model.get("modules", ["crane", "hydraulics"])
@@ -259,6 +298,7 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
         raise InputError("model.modules", modules, "one of the module sets " + "; ".join(
             "[" + ", ".join(sorted(s)) + "]" for s in VALID_SETS))
     model_name = model.get("name", "_".join(modules))
+    custom_name = "name" in model
     if not isinstance(model_name, str) or not model_name.replace("_", "").isalnum():
         raise InputError("model.name", model_name, "letters, digits and underscores")
     param_table = raw.get("parameters", {})
@@ -301,7 +341,8 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
         name=str(raw.get("name", path.stem)), title=str(raw.get("title", "")), thesis=str(raw.get("thesis", "")),
         about=str(raw.get("about", "")), modules=modules, model_name=model_name, parameters=parameters,
         simulation=_simulation(raw.get("simulation", {})), initial=initial, inputs=inputs,
-        vessel=_vessel(raw.get("vessel", {})), motions=motions, checks=list(raw.get("checks", [])), source=str(path))
+        vessel=_vessel(raw.get("vessel", {})), motions=motions, checks=list(raw.get("checks", [])), source=str(path),
+        custom_name=custom_name)
 
 
 def input_signals(scenario: Scenario, input_names: list[str], input_units: dict[str, str]) -> dict[str, Schedule]:

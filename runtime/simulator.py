@@ -97,6 +97,7 @@ class Simulator:
         self._compiled_s = 0.0
         self._partial_steps = 0
         self._bad = np.zeros(model.nx)
+        self._t_stop = None
         self._active = np.ones(max(model.nz, 1))
 
     # inputs -------------------------------------------------------------------------------
@@ -179,6 +180,7 @@ class Simulator:
             z = self._guards(x, t)
             for index, sign, message in self.terminations:
                 if np.sign(z[index]) == sign:
+                    self._t_stop = t
                     raise SimulationError(f"t = {t:.4f} s: {message}")
             for transition, mode_index, conditions in self.transitions:
                 if self.mode[mode_index] == transition["from"] and all(np.sign(z[g]) == s for g, s in conditions):
@@ -325,11 +327,13 @@ class Simulator:
         def result(status="completed", message=""):
             wall = time.perf_counter() - started
             steps = self.n_steps if status == "completed" else k
+            reached = (self.n_steps * dt if status == "completed" else
+                       (self._t_stop - self.t_start) if self._t_stop is not None else k * dt)
             stats = {"wall_s": wall, "compiled_s": self._compiled_s, "python_s": wall - self._compiled_s,
                      "steps": steps, "partial_steps": self._partial_steps,
                      "rhs_evals": (steps + self._partial_steps) * self.stages, "dt": dt,
                      "integrator": self.integrator, "events": len(self.events),
-                     "simulated_s": steps * dt}
+                     "simulated_s": reached}
             stats["rtf"] = stats["simulated_s"] / wall if wall > 0 else float("inf")
             return Result(t_out[:recorded], y_out[:recorded], list(model.output_names), dict(model.output_units),
                           list(self.events), stats, status, message)
