@@ -1,8 +1,9 @@
 /* Fixed-step integration of a generated hybrid model, many steps per call.
  *
- * Contract: x' = cs_ode(x, u, p, m) with the mode m held constant; inputs u are tabulated at
- * the stage times of every step: rows 3k, 3k+1, 3k+2, 3k+3 hold u at t_k, t_k + h/2,
- * t_k + 3h/4 and t_k + h (row 3k+3 is row 3(k+1), shared by consecutive steps).
+ * Contract: x' = cs_ode(x, u, p, m) with the mode m held constant; inputs u come from an input
+ * program (fill_inputs) evaluated at the stage times t_k, t_k + h/2, t_k + 3h/4 and t_k + h (the
+ * last as a left limit), except for columns the runtime tabulates: rows 3k, 3k+1, 3k+2, 3k+3 of
+ * u_tab hold those at the same times (row 3k+3 is row 3(k+1), shared by consecutive steps).
  *   method 0: classic Runge-Kutta 4 (stages 0, 1/2, 1/2, 1)
  *   method 1: Bogacki-Shampine 3(2), third-order solution (stages 0, 1/2, 3/4), the thesis's ode3
  * cranesim_run stops after the step in which a guard cs_guards changes sign (return 1), or
@@ -125,25 +126,87 @@ int cranesim_step(double *x, const double *u, const double *p, const double *m, 
     return all_finite(x) ? RUN_DONE : RUN_NONFINITE;
 }
 
-/* Up to n_steps steps; outputs into y_out after each step whose global index (out_phase + k + 1)
- * is a multiple of out_every; the guards after the last step are left in z_now. The run stops
- * (RUN_GUARD) after a step at whose end one of `rules` holds (see any_rule_holds). */
-int cranesim_run(double *x, double *x_prev, const double *p, const double *m, const double *u_tab,
-                 long long n_steps, double h, int method, long long out_every, long long out_phase,
-                 const double *rules, double *y_out, double *z_now, long long *steps_done) {
+/* Inputs at time t from an input program, so that prescribed signals cost no Python per step.
+ * prog[0] = NU; then per input column one of
+ *   0 CONST     value
+ *   1 SCHEDULE  initial, n, n x (t, value, shape, duration): shape 0 step (at t, right-continuous;
+ *               left = 1 takes the left limit), 1 ramp, 2 smoothstep 3s^2 - 2s^3 over duration
+ *   2 HARMONIC  order (0: value, 1: rate, 2: acceleration), offset, n, n x (amplitude, omega, phase)
+ *   3 TABLE     the column of table_row (signals tabulated by the runtime, e.g. vessel motion)
+ * Same formulas as runtime/signals.py. */
+static void fill_inputs(const double *prog, double t, int left, const double *table_row, double *u) {
+    const double *c = prog + 1;
+    int i, j;
+    for (i = 0; i < NU; ++i) {
+        int type = (int)c[0];
+        if (type == 0) {
+            u[i] = c[1];
+            c += 2;
+        } else if (type == 1) {
+            double v = c[1];
+            int n = (int)c[2];
+            const double *e = c + 3;
+            for (j = 0; j < n; ++j, e += 4) {
+                double start = e[0], target = e[1], duration = e[3];
+                int shape = (int)e[2];
+                if (shape == 0) {
+                    if (left ? t > start : t >= start) v = target;
+                } else if (t >= start + duration) {
+                    v = target;
+                } else if (t >= start) {
+                    double s = (t - start) / duration, w = shape == 1 ? s : s * s * (3.0 - 2.0 * s);
+                    v += w * (target - v);
+                }
+            }
+            u[i] = v;
+            c += 3 + 4 * n;
+        } else if (type == 2) {
+            int order = (int)c[1], n = (int)c[3];
+            double v = order == 0 ? c[2] : 0.0;
+            const double *e = c + 4;
+            for (j = 0; j < n; ++j, e += 3) {
+                double a = e[0], w = e[1], arg = w * t + e[2];
+                v += order == 0 ? a * sin(arg) : order == 1 ? a * w * cos(arg) : -a * w * w * sin(arg);
+            }
+            u[i] = v;
+            c += 4 + 3 * n;
+        } else {
+            u[i] = table_row[i];
+            c += 1;
+        }
+    }
+}
+
+void cranesim_inputs(const double *prog, double t, int left, const double *table_row, double *u) {
+    fill_inputs(prog, t, left, table_row, u);
+}
+
+/* Up to n_steps steps from time t0; inputs from `prog` at each stage time (TABLE columns from
+ * u_tab rows 3k..3k+3, see the top of this file). Outputs into y_out after each step whose global
+ * index (out_phase + k + 1) is a multiple of out_every; the guards after the last step are left
+ * in z_now. The run stops (RUN_GUARD) after a step at whose end one of `rules` holds. */
+int cranesim_run(double *x, double *x_prev, const double *p, const double *m, const double *prog,
+                 const double *u_tab, long long n_steps, double t0, double h, int method, long long out_every,
+                 long long out_phase, const double *rules, double *y_out, double *z_now, long long *steps_done) {
+    double u0[NU + 1], uh[NU + 1], u34[NU + 1], u1[NU + 1];
     long long k, n_out = 0;
     int status;
     if (n_steps < 0 || out_every < 1) return RUN_BAD_ARGUMENT;
     for (k = 0; k < n_steps; ++k) {
-        const double *row = u_tab + 3 * k * NU;
+        const double *row = u_tab ? u_tab + 3 * k * NU : NULL; /* NULL: no tabulated columns */
+        double t = t0 + (double)k * h;
+        fill_inputs(prog, t, 0, row, u0);
+        fill_inputs(prog, t + 0.5 * h, 0, row ? row + NU : NULL, uh);
+        fill_inputs(prog, t + 0.75 * h, 0, row ? row + 2 * NU : NULL, u34);
+        fill_inputs(prog, t0 + (double)(k + 1) * h, 1, row ? row + 3 * NU : NULL, u1);
         memcpy(x_prev, x, sizeof(double) * NX);
-        status = step(x, row, row + NU, row + 2 * NU, row + 3 * NU, p, m, h, method);
+        status = step(x, u0, uh, u34, u1, p, m, h, method);
         *steps_done = k + 1;
         if (status) return status;
         if (!all_finite(x)) return RUN_NONFINITE;
-        if (eval(EVAL_GUARDS, x, row + 3 * NU, p, m, z_now)) return RUN_EVAL_ERROR;
+        if (eval(EVAL_GUARDS, x, u1, p, m, z_now)) return RUN_EVAL_ERROR;
         if ((out_phase + k + 1) % out_every == 0) {
-            if (eval(EVAL_OUT, x, row + 3 * NU, p, m, y_out + n_out * NY)) return RUN_EVAL_ERROR;
+            if (eval(EVAL_OUT, x, u1, p, m, y_out + n_out * NY)) return RUN_EVAL_ERROR;
             ++n_out;
         }
         if (any_rule_holds(rules, m, z_now)) return RUN_GUARD;

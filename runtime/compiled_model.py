@@ -8,7 +8,7 @@ library is missing, builds it through the one entry point cranesim.modelgen.buil
 
     eval(kind, x, u, p, m)                 kind in ode, out, guards, init, jac
     reset(names, x, u, p, m)               the state after the named resets of a transition
-    run(x, x_prev, p, m, u_table, n, h, method, out_every, out_phase, y_out, z) -> (status, steps);
+    run(x, x_prev, p, m, program, u_table, n, t0, h, method, out_every, out_phase, y_out, z) -> (status, steps);
                                            stops after a step where a transition or termination holds
     Stepper.step(dt): one step of x in place with inputs u held, no allocation per call
 """
@@ -79,7 +79,8 @@ class CompiledModel:
         self._eval.argtypes = [ctypes.c_int, _P, _P, _P, _P, _P]
         self._eval.restype = ctypes.c_int
         self._run = self.lib.cranesim_run
-        self._run.argtypes = [_P, _P, _P, _P, _P, _LL, ctypes.c_double, ctypes.c_int, _LL, _LL, _P, _P, _P, _P]
+        self._run.argtypes = [_P, _P, _P, _P, _P, _P, _LL, ctypes.c_double, ctypes.c_double, ctypes.c_int, _LL, _LL,
+                              _P, _P, _P, _P]
         self._run.restype = ctypes.c_int
         self._reset = self.lib.cranesim_reset
         self._reset.argtypes = [_P, _P, _P, _P, _P, _P]
@@ -124,14 +125,25 @@ class CompiledModel:
             raise ModelError(f"evaluating the reset of {self.name} failed")
         return res
 
-    def run(self, x, x_prev, p, m, u_table, n_steps, h, method, out_every, out_phase, y_out, z_now):
-        """Advance x in place; see driver.c. Returns (status, steps done)."""
-        status = self._run(_address(x), _address(x_prev), _address(p), _address(m), _address(u_table),
-                           n_steps, h, method, out_every, out_phase, _address(self.rules), _address(y_out),
-                           _address(z_now), _address(self._steps_done))
+    def run(self, x, x_prev, p, m, program, u_table, n_steps, t0, h, method, out_every, out_phase, y_out, z_now):
+        """Advance x in place from t0; see driver.c. u_table None: no tabulated inputs. (status, steps)."""
+        status = self._run(_address(x), _address(x_prev), _address(p), _address(m), _address(program),
+                           None if u_table is None else _address(u_table), n_steps, t0, h, method, out_every,
+                           out_phase, _address(self.rules), _address(y_out), _address(z_now),
+                           _address(self._steps_done))
         if status < 0:
             raise ModelError(f"the compiled run of {self.name} failed (status {status})")
         return status, int(self._steps_done[0])
+
+    def program_inputs(self, program, t: float, left: bool, table_row=None) -> np.ndarray:
+        """The inputs the driver computes from an input program at time t (for tests and checks)."""
+        u = np.zeros(max(self.nu, 1))
+        row = np.zeros(max(self.nu, 1)) if table_row is None else np.ascontiguousarray(table_row, dtype=float)
+        fn = self.lib.cranesim_inputs
+        fn.argtypes = [_P, ctypes.c_double, ctypes.c_int, _P, _P]
+        fn.restype = None
+        fn(_address(program), t, int(left), _address(row), _address(u))
+        return u[:self.nu]
 
     def stepper(self, p, m=None, method: str = "rk4") -> "Stepper":
         return Stepper(self, p, m, method)

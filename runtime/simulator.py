@@ -87,6 +87,8 @@ class Simulator:
         for b in breaks:  # a jump inside step k (or at its end) splits that step
             k = int(np.floor((b - self.t_start) / self.dt + 1e-9))
             self._break_steps.setdefault(k, []).append(b)
+        self.program = self._input_program()
+        self.tabulated = self._vessel_slice is not None and self.scenario.vessel.moving
         self.transitions = [(t, model.mode_names.index(t["mode"]),
                              [(model.guard_names.index(g), s) for g, s in t["when"].items()])
                             for t in model.meta["transitions"]]
@@ -101,6 +103,23 @@ class Simulator:
         self._active = np.ones(max(model.nz, 1))
 
     # inputs -------------------------------------------------------------------------------
+    def _input_program(self) -> np.ndarray:
+        """Every input column as an entry of the driver's input program (driver.c, fill_inputs)."""
+        entries = [None] * self.model.nu
+        for column, signal in self._own:
+            entries[column] = signal.program()
+        for columns, motion in self._motions:
+            for order, column in enumerate(columns):
+                entries[column] = motion.program(order)
+        if self._vessel_slice is not None:
+            still = self.scenario.vessel.channels(np.zeros(1))[0]
+            for offset, column in enumerate(range(self._vessel_slice.start, self._vessel_slice.stop)):
+                entries[column] = [3.0] if self.scenario.vessel.moving else [0.0, float(still[offset])]
+        missing = [self.model.input_names[i] for i, e in enumerate(entries) if e is None]
+        if missing:
+            raise InputError("inputs", missing, "a signal for every input of the model")
+        return np.array([float(self.model.nu)] + [v for entry in entries for v in entry])
+
     def inputs(self, times: np.ndarray, left_end: bool = False) -> np.ndarray:
         """Input table (len(times), nu); with left_end the last row takes left limits of jumps."""
         table = np.empty((len(times), self.model.nu))
@@ -117,6 +136,12 @@ class Simulator:
         for columns, motion in self._motions:
             for column, values in zip(columns, motion.derivatives(times, trig)):
                 table[:, column] = values
+        return table
+
+    def _vessel_table(self, times: np.ndarray) -> np.ndarray:
+        """Only the tabulated columns (the moving vessel's); the driver computes the others."""
+        table = np.zeros((len(times), self.model.nu))
+        table[:, self._vessel_slice] = self.scenario.vessel.channels(times)
         return table
 
     def _stage_times(self, t_a: float, h: float, n: int) -> np.ndarray:
@@ -200,10 +225,10 @@ class Simulator:
         """(status, x_end, z_end) of one compiled step of size h from (t_a, x)."""
         x_end, x_prev = x.copy(), np.empty_like(x)
         z_end = np.zeros(max(self.model.nz, 1))
-        table = self.inputs(self._stage_times(t_a, h, 1), left_end=True)
+        table = self.inputs(self._stage_times(t_a, h, 1), left_end=True) if self.tabulated else None
         started = time.perf_counter()
-        status, _ = self.model.run(x_end, x_prev, self.p, self.mode, table, 1, h, self.method, 1 << 62, 0,
-                                   self._y_scratch, z_end)
+        status, _ = self.model.run(x_end, x_prev, self.p, self.mode, self.program, table, 1, t_a, h, self.method,
+                                   1 << 62, 0, self._y_scratch, z_end)
         self._compiled_s += time.perf_counter() - started
         self._partial_steps += 1
         return status, x_end, z_end
@@ -364,10 +389,11 @@ class Simulator:
                 later = [b for b in self._break_steps if b > k]
                 k_stop = min([self.n_steps, k + MAX_CHUNK_STEPS] + later)
                 n = k_stop - k
-                table = self.inputs(self._stage_times(self.t_start + k * dt, dt, n), left_end=True)
+                t_chunk = self.t_start + k * dt
+                table = self._vessel_table(self._stage_times(t_chunk, dt, n)) if self.tabulated else None
                 chunk_started = time.perf_counter()
-                status, done = model.run(x, x_prev, self.p, self.mode, table, n, dt, self.method,
-                                         self.out_every, k, self._y_scratch, z_now)
+                status, done = model.run(x, x_prev, self.p, self.mode, self.program, table, n, t_chunk, dt,
+                                         self.method, self.out_every, k, self._y_scratch, z_now)
                 self._compiled_s += time.perf_counter() - chunk_started
                 first = -(-(k + 1) // self.out_every) * self.out_every  # first output step index
                 last = k + done - (1 if status == RUN_NONFINITE else 0)  # no output for a failed step

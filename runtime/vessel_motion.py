@@ -58,7 +58,8 @@ class HarmonicVessel:
     def __init__(self, dofs: dict[str, Harmonic]):
         self.dofs = {name: dofs.get(name, Harmonic()) for name in DOFS}
         self._still = None
-        if all(not h.components for h in self.dofs.values()):  # constant pose: one row serves all times
+        self.moving = any(h.components for h in self.dofs.values())
+        if not self.moving:  # constant pose: one row serves all times
             self._still = self._evaluate(np.zeros(1))[0]
 
     def channels(self, t: np.ndarray) -> np.ndarray:

@@ -91,9 +91,9 @@ def test_step_api_matches_the_compiled_run(hydraulic_model, hydraulic_scenario):
         out = stepper.step(stepper.x, stepper.u, 0.01)
     assert out is stepper.x
     x = x0.copy()
-    table = np.tile(u, (301, 1))
-    status, done = hydraulic_model.run(x, np.zeros_like(x), sim.p, sim.mode, table, 100, 0.01, 1, 1 << 62, 0,
-                                       np.zeros((1, hydraulic_model.ny)), np.zeros(hydraulic_model.nz))
+    program = np.array([hydraulic_model.nu] + [v for value in u for v in (0.0, value)])  # constants
+    status, done = hydraulic_model.run(x, np.zeros_like(x), sim.p, sim.mode, program, None, 100, 0.0, 0.01, 1,
+                                       1 << 62, 0, np.zeros((1, hydraulic_model.ny)), np.zeros(hydraulic_model.nz))
     assert (status, done) == (0, 100)
     assert np.array_equal(x, stepper.x)
     assert stepper.x[hydraulic_model.state_names.index("spool_j2")] == pytest.approx(0.5, abs=1e-3)
@@ -121,3 +121,18 @@ def test_outputs_on_the_output_grid(hydraulic_model, hydraulic_scenario):
     assert np.allclose(np.diff(result.t), 0.05)
     assert np.all(np.isfinite(result.y))
     assert result.stats["rhs_evals"] >= 3 * 6000
+
+
+@pytest.mark.parametrize("name", ["thesis-7.5-2", "thesis-7.3-1", "thesis-7.4-3"])
+def test_compiled_input_program_equals_the_python_signals(name):
+    """The driver evaluates the scenario's signals itself; they must equal runtime/signals.py's."""
+    scenario = load_scenario(name)
+    model = load_model(scenario.description)
+    sim = Simulator(model, scenario)
+    times = np.concatenate([np.linspace(0, scenario.simulation["duration"], 997),
+                            [b for s in sim.signals.values() for b in s.breakpoints()]])
+    for t in times:
+        for left in (False, True):
+            python = sim.inputs(np.array([t]), left_end=left)[0]
+            compiled = model.program_inputs(sim.program, t, left, python)
+            assert np.allclose(compiled, python, rtol=1e-13, atol=1e-13), (t, left)
