@@ -3,7 +3,13 @@
 Maths contract (thesis Ch. 6 and 5.8, corrections in docs/model.md):
 
     w_d = Speed_d + HC_d + CT_d                                                  (6.1)
-    HC_d = e_HC (-z_b' / (r n))      r: radius of the cable's current layer     (6.2)-(6.6)
+    HC_d = e_HC (-(z_b' - k_HC (z_t - z_e)) / (r n))   r: radius of the cable's current layer
+                                                                                  (6.2)-(6.6)
+      k_HC = 0 is the thesis's HC (boom tip velocity feed-forward only, which lets the load
+      creep, 7.7); k_HC > 0 adds the position feedback the thesis proposes (7.7, 8): z_e = z_b - L_c
+      is the load height the geometry gives, z_t its target, which follows the operator's line
+      speed r n Speed_d and, while HC is off, tracks z_e (so that switching HC on is bumpless):
+      z_t' = r n Speed_d + (1 - e_HC) k_track (z_e - z_t)
     CT_d = e_CT i(Speed_d) clip(K_CT (F_d - F_meas), +-w_CT),  K_CT = k_CT / (n r E A_c / L_c)
                                                                                   (6.7), (6.16)
     w_CT: the haul-in speed limit of constant tension (not in the thesis: without it CT pulls the
@@ -24,8 +30,9 @@ import casadi as ca
 
 
 def speed_reference(speed_cmd, hc_enable, ct_enable, boom_tip_vz, radius, gear, tension_target,
-                    tension_measured, stiffness, ct_gain, ct_speed_limit, rated_speed):
-    hc = hc_enable * (-boom_tip_vz / (radius * gear))
+                    tension_measured, stiffness, ct_gain, ct_speed_limit, rated_speed, position_gain=0,
+                    position_error=0):
+    hc = hc_enable * (-(boom_tip_vz - position_gain * position_error) / (radius * gear))
     interlock = ca.fmax(0, 1 - ca.fabs(speed_cmd) / (0.01 * rated_speed))
     ct_raw = ct_gain / (gear * radius * stiffness) * (tension_target - tension_measured)
     ct = ct_enable * interlock * ca.fmin(ca.fmax(ct_raw, -ct_speed_limit), ct_speed_limit)
@@ -44,3 +51,8 @@ def pi_controller(speed, reference, integrator, inertia, damping, natural_freque
     command = k_p * (reference - speed) + integrator
     torque = ca.fmin(ca.fmax(command, -limit), limit)
     return command, torque, k_i * (reference - speed) - antiwindup * (command - torque)
+
+
+def target_rate(speed_cmd, hc_enable, radius, gear, estimate, target, tracking_gain):
+    """z_t' [m/s] of the position-feedback HC's target height."""
+    return radius * gear * speed_cmd + (1 - hc_enable) * tracking_gain * (estimate - target)

@@ -27,7 +27,7 @@ from __future__ import annotations
 import casadi as ca
 
 from .model import HybridModelBuilder
-from .speed_control import pi_controller, speed_reference, torque_limit
+from .speed_control import pi_controller, speed_reference, target_rate, torque_limit
 
 BRAKE_MODES = {"released": 0, "sliding_up": 1, "sliding_down": 2, "holding": 3}
 
@@ -60,6 +60,7 @@ def add_winch(b: HybridModelBuilder, couplings) -> None:
     theta = b.state("winch_angle", "rad", "motor angle theta_m")
     speed = b.state("motor_speed", "rad/s", "w_m; > 0 hoists")
     integrator = b.state("pi_integrator", "N m", "integral part of the speed controller's torque")
+    hc_target = b.state("hc_target", "m", "target load height of the position-feedback HC")
     brake = b.mode("brake", BRAKE_MODES, 0, "disc brake state")
 
     gear = b.param("winch.gear_ratio", "1")
@@ -87,10 +88,15 @@ def add_winch(b: HybridModelBuilder, couplings) -> None:
     tension_target = b.input("ct_tension", "N", "desired boom tip force F_d")
     brake_cmd = b.input("brake_cmd", "1", "> 0.5 engages the disc brake")
     stiffness = b.param("cable.youngs_modulus", "Pa") * b.param("cable.area", "m^2") / length
+    estimate = couplings.get("boom_tip_z") - length
     reference, hc, ct = speed_reference(speed_cmd, hc_enable, ct_enable, couplings.get("boom_tip_vz"), layer_radius,
                                         gear, tension_target, measured, stiffness,
                                         b.param("speed_control.ct_gain", "1"),
-                                        b.param("speed_control.ct_speed_limit", "rad/s"), rated_speed)
+                                        b.param("speed_control.ct_speed_limit", "rad/s"), rated_speed,
+                                        b.param("speed_control.hc_position_gain", "1/s"), hc_target - estimate)
+    b.derivative(hc_target, target_rate(speed_cmd, hc_enable, layer_radius, gear, estimate, hc_target,
+                                        b.param("speed_control.hc_target_tracking", "1/s")))
+    b.initial(hc_target, estimate)
     command, torque, integrator_rate = pi_controller(
         speed, reference, integrator, inertia, damping, b.param("speed_control.natural_frequency", "rad/s"),
         b.param("speed_control.antiwindup_gain", "1/s"), limit)
@@ -132,6 +138,8 @@ def add_winch(b: HybridModelBuilder, couplings) -> None:
     b.output("motor_speed_ref", "rad/s", reference, "w_d of (6.1)")
     b.output("speed_cmd", "rad/s", speed_cmd)
     b.output("hc_ref", "rad/s", hc)
+    b.output("hc_target", "m", hc_target, "target load height (position-feedback HC)")
+    b.output("hc_position_error", "m", hc_target - estimate)
     b.output("ct_ref", "rad/s", ct)
     b.output("speed_error", "1", (reference - speed) / rated_speed, "(w_d - w_m) / w_r")
     b.output("motor_torque", "N m", motor_torque)

@@ -35,9 +35,17 @@ def _print_summary(summary: dict, out: Path) -> None:
           f"({stats['integrator']}), {stats['events']} events")
     for event in summary["events"]:
         print(f"  t = {event['t']:8.3f} s  {event['event']}")
+    daf = summary.get("daf")
+    if daf:
+        verdict = "within" if daf["within_limit"] else "ABOVE"
+        print(f"  largest DAF {daf['max_daf_hook']:.3f} at the hook (t = {daf['t']:.1f} s), {daf['max_daf_boom']:.3f} "
+              f"at the boom tip; limit {daf['limit']:.2f} for a {daf['static_hook_load_t']:.1f} t static hook load "
+              f"({daf['limit_source']}): {verdict} the limit")
     channels = summary["channels"]
     rows = [(n, c) for n, c in channels.items() if n[0] == "q" and n[1:].isdigit()]
     rows += [(n, c) for n, c in channels.items() if n.startswith(("x_p_", "p1_", "p2_"))]
+    rows += [(n, c) for n, c in channels.items() if n in ("z_payload", "hook_force", "paid_out_length",
+                                                          "motor_speed", "motor_torque")]
     for name, c in rows:
         scale, unit = (57.29577951308232, "deg") if c["unit"] == "rad" else \
             (1e-6, "MPa") if c["unit"] == "Pa" else (1.0, c["unit"])

@@ -3,8 +3,9 @@
 Contract: write_results(result, scenario, directory) writes
     timeseries.csv   column t [s], then every output channel in SI (pandas.read_csv loads it);
     events.csv       t, event, mode, value for each discrete transition;
-    summary.json     scenario, model, status and message, run statistics, the unit of every
-                     channel, and per channel its initial, final, minimum and maximum value.
+    summary.json     scenario, model, status and message, run statistics, the largest DAF against
+                     the limit of Table 4.1 for the static hook load, the unit of every channel,
+                     and per channel its initial, final, minimum and maximum value.
 """
 from __future__ import annotations
 
@@ -31,6 +32,35 @@ def channel_summary(result: Result) -> dict:
     return summary
 
 
+DAF_LIMITS = ((50.0, 100.0, 1.30), (100.0, 1000.0, 1.20), (1000.0, 2500.0, 1.15), (2500.0, math.inf, 1.10))
+
+
+def daf_limit(static_hook_load_t: float) -> tuple[float, str]:
+    """The offshore DAF limit of Table 4.1 for a static hook load [t], with a note outside the table."""
+    for low, high, limit in DAF_LIMITS:
+        if low <= static_hook_load_t < high:
+            return limit, f"Table 4.1, {low:g}-{high:g} t"
+    return 1.30, "below 50 t, outside Table 4.1: its lightest class (1.30) shown"
+
+
+def daf_summary(result: Result, values: dict) -> dict | None:
+    """Largest DAF at the hook and the boom tip, against Table 4.1 for the static hook load.
+
+    Table 4.1 classes lifts by their static hook load in air (the load and the cable's lower
+    half, (4.61) without buoyancy), whatever the DAF's own denominator is at that moment.
+    """
+    if "daf_hook" not in result.names or not len(result.t):
+        return None
+    daf = result["daf_hook"]
+    index = int(np.nanargmax(daf))
+    in_air = values["payload.mass"] + 0.5 * values["cable.mass_per_length"] * float(result["cable_length"][index])
+    load_t = in_air / 1000
+    limit, source = daf_limit(load_t)
+    return {"max_daf_hook": float(daf[index]), "t": float(result.t[index]),
+            "max_daf_boom": float(np.nanmax(result["daf_boom"])), "static_hook_load_t": load_t,
+            "limit": limit, "limit_source": source, "within_limit": bool(daf[index] <= limit)}
+
+
 def summary_dict(result: Result, scenario: Scenario) -> dict:
     return {
         "scenario": scenario.name, "title": scenario.title, "thesis": scenario.thesis,
@@ -40,6 +70,7 @@ def summary_dict(result: Result, scenario: Scenario) -> dict:
                        "integrator": result.stats.get("integrator")},
         "stats": {k: (v if not isinstance(v, float) or math.isfinite(v) else None) for k, v in result.stats.items()},
         "events": result.events,
+        "daf": daf_summary(result, scenario.parameters.values),
         "channels": channel_summary(result),
         "units": {"t": "s", **result.units},
     }

@@ -2,24 +2,24 @@
 #ifndef CRANESIM_DIMS_H
 #define CRANESIM_DIMS_H
 #define CRANESIM_MODEL_NAME "winch"
-#define NX 3
-#define NU 7
-#define NP 22
+#define NX 4
+#define NU 8
+#define NP 24
 #define NM 1
-#define NY 19
+#define NY 21
 #define NZ 4
 #define NR 2
-#define ODE_SZ_W 23
+#define ODE_SZ_W 24
 #define ODE_SZ_IW 0
 #define OUT_SZ_W 24
 #define OUT_SZ_IW 0
 #define GUARDS_SZ_W 6
 #define GUARDS_SZ_IW 0
-#define INIT_SZ_W 9
+#define INIT_SZ_W 13
 #define INIT_SZ_IW 0
-#define JAC_SZ_W 45
+#define JAC_SZ_W 47
 #define JAC_SZ_IW 0
 #define RESET_SZ_W 7
 #define RESET_SZ_IW 0
-#define JAC_NNZ 7
+#define JAC_NNZ 11
 #endif
