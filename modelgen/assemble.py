@@ -29,6 +29,9 @@ PRESCRIBED = {
     "boom_tip_vz": ("m/s", "boom tip vertical velocity (up)"),
     "boom_tip_az": ("m/s^2", "boom tip vertical acceleration (up)"),
     "boom_force": ("N", "force of the cable on the boom tip and winch (up = load hanging)"),
+    "surface_z": ("m", "height of the deck or seabed under the load (z up)"),
+    "surface_vz": ("m/s", "its vertical velocity"),
+    "surface_az": ("m/s^2", "its vertical acceleration"),
     "cable_length": ("m", "paid-out cable length from the boom tip L_c"),
     "cable_rate": ("m/s", "dL_c/dt"),
     "cable_acc": ("m/s^2", "d2L_c/dt2"),
@@ -49,5 +52,5 @@ def assemble(description: dict):
         add_winch(b, couplings)
     if "crane" in modules:
         hydraulics = description.get("hydraulics", {}) if "hydraulics" in modules else {}
-        add_crane(b, couplings, {**description, "hydraulics": hydraulics})
+        add_crane(b, couplings, {**description, "hydraulics": hydraulics}, surface="payload" in modules)
     return b, couplings.close(PRESCRIBED)

@@ -47,13 +47,13 @@ def _links(b: HybridModelBuilder, n: int) -> list[rnea.LinkInertia]:
     return links
 
 
-def add_crane(b: HybridModelBuilder, couplings, description: dict) -> None:
+def add_crane(b: HybridModelBuilder, couplings, description: dict, surface: bool = False) -> None:
     structure = description["crane"]
     chain = _crane_chain(b, structure)
     n = chain.n
     links = _links(b, n)
-    q_list = [b.state(f"q{i + 1}", "rad" if k == dh.REVOLUTE else "m") for i, k in enumerate(chain.kinds)]
-    v_list = [b.state(f"dq{i + 1}", "rad/s" if k == dh.REVOLUTE else "m/s") for i, k in enumerate(chain.kinds)]
+    q_list = [b.state(f"q{i + 1}", _unit(chain, i)) for i in range(n)]
+    v_list = [b.state(f"dq{i + 1}", _unit(chain, i) + "/s") for i in range(n)]
     q, v = ca.vertcat(*q_list), ca.vertcat(*v_list)
 
     hydraulic_joints = list(description.get("hydraulics", {}).get("joints", []))
@@ -99,17 +99,39 @@ def add_crane(b: HybridModelBuilder, couplings, description: dict) -> None:
     couplings.define("boom_tip_z", -pos_n[2])
     couplings.define("boom_tip_vz", -vel_n[2])
     couplings.define("boom_tip_az", -acc_n[2])
+    if surface:
+        _landing_surface(b, couplings, vessel)
     _crane_outputs(b, chain, links, q, v, a, vessel, base_position, base, h0, tip_load_n, gravity, p0, v0, acc0)
+
+
+def _landing_surface(b: HybridModelBuilder, couplings, vessel) -> None:
+    """The surface under the load: a deck point moving with the vessel, or a fixed seabed.
+
+    z_d = on_deck (-[p^n + R_b^n p_d^b]_down) + (1 - on_deck) z_seabed, with the deck point's
+    velocity and acceleration from (2.62)-(2.68) (a point fixed in the b-frame).
+    """
+    deck_b = b.param("deck.point_b", "m", 3, "deck point under the load, b-frame")
+    on_deck = b.param("deck.on_vessel", "1", description="1: the load lands on the deck; 0: on the seabed")
+    seabed = b.param("deck.seabed_z", "m", description="seabed height (z up) when deck.on_vessel = 0")
+    zero = ca.SX.zeros(3)
+    pos, vel, acc = frames.boom_tip_in_n(vessel, deck_b, zero, zero, zero)
+    couplings.define("surface_z", on_deck * -pos[2] + (1 - on_deck) * seabed)
+    couplings.define("surface_vz", on_deck * -vel[2])
+    couplings.define("surface_az", on_deck * -acc[2])
+
+
+def _unit(chain: dh.DHChain, i: int) -> str:
+    return "rad" if chain.kinds[i] == dh.REVOLUTE else "m"
 
 
 def _crane_outputs(b, chain, links, q, v, a, vessel, base_position, base, h0, tip_load_n, gravity, p0, v0, acc0):
     n = chain.n
     for i in range(n):
-        b.output(f"q{i + 1}", b.states[i].unit, q[i])
+        b.output(f"q{i + 1}", _unit(chain, i), q[i])
     for i in range(n):
-        b.output(f"dq{i + 1}", b.states[n + i].unit, v[i])
+        b.output(f"dq{i + 1}", _unit(chain, i) + "/s", v[i])
     for i in range(n):
-        b.output(f"ddq{i + 1}", b.states[n + i].unit + "/s", a[i])
+        b.output(f"ddq{i + 1}", _unit(chain, i) + "/s^2", a[i])
     transforms = dh.forward_kinematics(chain, q)
     for axis, k in zip("xyz", range(3)):
         b.output(f"boom_tip_{axis}0", "m", p0[k], "boom tip in the crane base frame")

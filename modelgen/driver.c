@@ -6,6 +6,10 @@
  * u_tab hold those at the same times (row 3k+3 is row 3(k+1), shared by consecutive steps).
  *   method 0: classic Runge-Kutta 4 (stages 0, 1/2, 1/2, 1)
  *   method 1: Bogacki-Shampine 3(2), third-order solution (stages 0, 1/2, 3/4), the thesis's ode3
+ *   method 2: ROS2, the two-stage L-stable linearly implicit Rosenbrock method of order 2
+ *             (Verwer et al. 1999, gamma = 1 + 1/sqrt 2) with the compiled Jacobian cs_jac:
+ *             (I - gamma h J) k1 = f(x),  (I - gamma h J) k2 = f(x + h k1) - 2 k1,
+ *             x+ = x + h (3 k1 + k2) / 2; for the stiff parts (spool, hydraulics, short cables)
  * cranesim_run stops after the step in which a guard cs_guards changes sign (return 1), or
  * where the state stops being finite (return 2, x_prev holding the last finite state).
  * Sizes come from dims.h, written beside the generated C. The model hash is baked in with
@@ -68,6 +72,67 @@ int cranesim_reset(const double *x, const double *u, const double *p, const doub
     return cs_reset(arg, out, iw, w, 0);
 }
 
+/* LU factorisation with partial pivoting of the dense NX x NX matrix a (row-major), in place. */
+static int lu_factor(double *a, int *pivot) {
+    int i, j, k;
+    for (k = 0; k < NX; ++k) {
+        int best = k;
+        for (i = k + 1; i < NX; ++i)
+            if (fabs(a[i * NX + k]) > fabs(a[best * NX + k])) best = i;
+        if (a[best * NX + k] == 0.0) return RUN_EVAL_ERROR;
+        pivot[k] = best;
+        if (best != k)
+            for (j = 0; j < NX; ++j) {
+                double swap = a[k * NX + j];
+                a[k * NX + j] = a[best * NX + j];
+                a[best * NX + j] = swap;
+            }
+        for (i = k + 1; i < NX; ++i) {
+            double factor = a[i * NX + k] /= a[k * NX + k];
+            for (j = k + 1; j < NX; ++j) a[i * NX + j] -= factor * a[k * NX + j];
+        }
+    }
+    return RUN_DONE;
+}
+
+static void lu_solve(const double *a, const int *pivot, double *b) {
+    int i, j;
+    for (i = 0; i < NX; ++i) {
+        double swap = b[pivot[i]];
+        b[pivot[i]] = b[i];
+        b[i] = swap;
+        for (j = 0; j < i; ++j) b[i] -= a[i * NX + j] * b[j];
+    }
+    for (i = NX - 1; i >= 0; --i) {
+        for (j = i + 1; j < NX; ++j) b[i] -= a[i * NX + j] * b[j];
+        b[i] /= a[i * NX + i];
+    }
+}
+
+/* One ROS2 step (see the top of this file). */
+static int rosenbrock_step(double *x, const double *u0, const double *u1, const double *p, const double *m,
+                           double h) {
+    static const double gamma = 1.7071067811865475;
+    double jac[JAC_NNZ + 1], a[NX * NX], k1[NX], k2[NX], xs[NX];
+    int pivot[NX], i, col;
+    const casadi_int *sp = cs_jac_sparsity_out(0); /* nrow, ncol, colind[ncol + 1], row[nnz] */
+    const casadi_int *colind = sp + 2, *row = sp + 3 + NX;
+    if (eval(EVAL_JAC, x, u0, p, m, jac)) return RUN_EVAL_ERROR;
+    for (i = 0; i < NX * NX; ++i) a[i] = 0.0;
+    for (col = 0; col < NX; ++col)
+        for (i = (int)colind[col]; i < (int)colind[col + 1]; ++i) a[row[i] * NX + col] = -gamma * h * jac[i];
+    for (i = 0; i < NX; ++i) a[i * NX + i] += 1.0;
+    if (lu_factor(a, pivot)) return RUN_EVAL_ERROR;
+    if (eval(EVAL_ODE, x, u0, p, m, k1)) return RUN_EVAL_ERROR;
+    lu_solve(a, pivot, k1);
+    for (i = 0; i < NX; ++i) xs[i] = x[i] + h * k1[i];
+    if (eval(EVAL_ODE, xs, u1, p, m, k2)) return RUN_EVAL_ERROR;
+    for (i = 0; i < NX; ++i) k2[i] -= 2.0 * k1[i];
+    lu_solve(a, pivot, k2);
+    for (i = 0; i < NX; ++i) x[i] += h * (1.5 * k1[i] + 0.5 * k2[i]);
+    return RUN_DONE;
+}
+
 /* One step from x (overwritten); u0, uh, u34, u1: inputs at t, t + h/2, t + 3h/4, t + h. */
 static int step(double *x, const double *u0, const double *uh, const double *u34, const double *u1,
                 const double *p, const double *m, double h, int method) {
@@ -88,6 +153,8 @@ static int step(double *x, const double *u0, const double *uh, const double *u34
         for (i = 0; i < NX; ++i) xs[i] = x[i] + 0.75 * h * k2[i];
         if (eval(EVAL_ODE, xs, u34, p, m, k3)) return RUN_EVAL_ERROR;
         for (i = 0; i < NX; ++i) x[i] += h * (2.0 / 9.0 * k1[i] + 1.0 / 3.0 * k2[i] + 4.0 / 9.0 * k3[i]);
+    } else if (method == 2) {
+        return rosenbrock_step(x, u0, u1, p, m, h);
     } else {
         return RUN_BAD_ARGUMENT;
     }

@@ -6,7 +6,9 @@ Maths contract (thesis 4.2-4.10), z up; with F_h from hydrodynamics.py and the c
         + F_hook + dA33/dh f_slam + A33 w' + rho_w Omega f_FK + F_d                     (4.59)
     cable mode: taut while dL > 0 and k dL + d dL' > 0, else slack (F_hook = 0)        (4.48)-(4.49)
     contact mode (4.51)-(4.53): when enabled (N_enable > 0) and the load's bottom reaches the
-      surface (z_l - H_l - z_d < 0) it lands: reset z_l = z_d + H_l, z_l' = z_d', then moves
+      surface (z_l - H_l - z_d < 0) moving towards it (z_l' < z_d': an impact; a load that has
+      just lifted off does not land again on round-off) it lands: reset z_l = z_d + H_l,
+      z_l' = z_d', then moves
       with the surface (z_l'' = z_d''); it lifts off when the free acceleration exceeds z_d''
       (or when N_enable is switched off)
     initial (4.67)-(4.74): suspended at the static equilibrium (in air, or fully submerged when
@@ -15,8 +17,9 @@ Maths contract (thesis 4.2-4.10), z up; with F_h from hydrodynamics.py and the c
 Provides to other modules: the load on the boom tip (n-frame, down = F_boom), the boom tip force
 F_boom (4.55) and its quasi-static part F_boom - rho_c L_c (z_b'' - L_c'') / 2 (what a load cell
 reads, used by constant tension: it keeps the tension control free of an algebraic loop).
-Needs: boom tip z_b, z_b', z_b''; cable L_c, L_c', L_c''; wave z_w, z_w', z_w''; surface z_d,
-z_d', z_d'' and the enable flag (inputs when no module provides them).
+Needs: boom tip z_b, z_b', z_b''; cable L_c, L_c', L_c''; surface z_d, z_d', z_d'' (the crane
+module gives a vessel deck point or a fixed seabed; inputs when no module provides them); wave
+z_w, z_w', z_w'' and the enable flag (inputs, fed by the runtime's wave field).
 """
 from __future__ import annotations
 
@@ -58,9 +61,7 @@ def add_payload(b: HybridModelBuilder, couplings, description: dict) -> None:
     length, rate, acc = (couplings.get(n) for n in ("cable_length", "cable_rate", "cable_acc"))
     z_w, vz_w, az_w = (b.input(n, u, d) for n, u, d in (
         ("wave_z", "m", "wave elevation at the payload"), ("wave_vz", "m/s", ""), ("wave_az", "m/s^2", "")))
-    z_d, vz_d, az_d = (b.input(n, u, d) for n, u, d in (
-        ("surface_z", "m", "height of the deck or seabed under the load"), ("surface_vz", "m/s", ""),
-        ("surface_az", "m/s^2", "")))
+    z_d, vz_d, az_d = (couplings.get(n) for n in ("surface_z", "surface_vz", "surface_az"))
     enabled = b.input("surface_contact_enabled", "1", "N_enable: > 0.5 lets the load land on the surface")
 
     elongation = z_b - z - length
@@ -87,12 +88,14 @@ def add_payload(b: HybridModelBuilder, couplings, description: dict) -> None:
     b.guard("cable_elongation", "m", elongation, "dL_c of (4.3)")
     b.guard("cable_tension", "N", tension, "k dL + d dL': the tension if the cable were taut")
     b.guard("surface_gap", "m", gap, "height of the load's bottom above the surface")
+    b.guard("approach", "m/s", vz - vz_d, "velocity of the load relative to the surface")
     b.guard("lift_off", "m/s^2", free_acceleration - az_d, "free acceleration minus the surface's")
     b.guard("contact_enable", "1", enabled - 0.5, "N_enable")
     b.transition("cable becomes taut", "cable", 0, 1, {"cable_elongation": 1, "cable_tension": 1})
     b.transition("cable goes slack", "cable", 1, 0, {"cable_elongation": -1})
     b.transition("cable goes slack (would push)", "cable", 1, 0, {"cable_tension": -1})
-    b.transition("load lands", "contact", 0, 1, {"surface_gap": -1, "contact_enable": 1}, resets=("land",))
+    b.transition("load lands", "contact", 0, 1, {"surface_gap": -1, "approach": -1, "contact_enable": 1},
+                 resets=("land",))
     b.transition("load lifts off", "contact", 1, 0, {"lift_off": 1})
     b.transition("load released (landing disabled)", "contact", 1, 0, {"contact_enable": -1})
     b.reset("land", z, z_d + geometry.height)

@@ -25,7 +25,7 @@ from cranesim.modelgen.fingerprint import library_name, model_status  # hashlib 
 
 from .errors import ModelError
 
-METHODS = {"rk4": (0, 4), "bs3": (1, 3)}  # name -> (driver code, right-hand-side evaluations per step)
+METHODS = {"rk4": (0, 4), "bs3": (1, 3), "ros2": (2, 2)}  # name -> (driver code, RHS evaluations per step)
 EVAL_KINDS = {"ode": 0, "out": 1, "guards": 2, "init": 3, "jac": 4}
 RUN_DONE, RUN_GUARD, RUN_NONFINITE = 0, 1, 2
 REPO_GENERATED = Path(__file__).resolve().parent.parent / "generated"

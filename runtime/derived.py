@@ -300,7 +300,7 @@ def derive(structure: dict, primary: dict) -> tuple[dict, list]:
     for key in ("cable.diameter", "cable.area", "cable.mass_per_length", "cable.youngs_modulus", "cable.damping_ratio",
                 "speed_control.natural_frequency", "speed_control.antiwindup_gain", "speed_control.ct_gain", "speed_control.ct_speed_limit",
                 "speed_control.hc_position_gain", "speed_control.hc_target_tracking",
-                "hydrodynamics.water_density"):
+                "hydrodynamics.water_density", "deck.point_b", "deck.on_vessel", "deck.seabed_z"):
         if key in primary:
             values[key] = primary[key]
     if "hydrodynamics.wave_decay_alpha" in primary:

@@ -26,7 +26,7 @@ from .units import UNITS, parse_quantity, to_si
 
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 GEOMETRY_DIR = Path(__file__).resolve().parent / "geometries"
-OPTIONAL_SECTIONS = ("payload", "cable", "hydrodynamics", "winch", "speed_control")
+OPTIONAL_SECTIONS = ("payload", "cable", "hydrodynamics", "winch", "speed_control", "deck")
 GEOMETRY_TABLES = ("volume", "added_mass", "slamming")
 
 POSITIVE, NONNEGATIVE, ANY, FRACTION, OPEN_FRACTION = "> 0", ">= 0", "any", "in (0, 1]", "in (0, 1)"
@@ -81,6 +81,9 @@ SCHEMA: dict[str, dict[str, tuple[str, str, int]]] = {
         "drum_flange_layers": ("dimensionless", POSITIVE, 1), "cable_total": ("length", POSITIVE, 1),
         "brake_torque": ("torque", POSITIVE, 1), "brake_holding_torque": ("torque", POSITIVE, 1),
         "initial_cable_on_drum": ("length", NONNEGATIVE, 1),
+    },
+    "deck": {
+        "point_b": ("length", ANY, 3), "on_vessel": ("dimensionless", NONNEGATIVE, 1), "seabed_z": ("length", ANY, 1),
     },
     "speed_control": {
         "natural_frequency": ("frequency", POSITIVE, 1), "antiwindup_gain": ("rate", NONNEGATIVE, 1),

@@ -5,7 +5,7 @@ Contract: load_scenario(name_or_path, overrides) -> Scenario. A scenario is a TO
     name, title, thesis, about            identification and the thesis section it reproduces
     [model]       modules = ["crane", "hydraulics"], optional name of the generated model
     [parameters]  preset = "thesis"; [parameters.set] "cylinder2.leakage_factor" = 0.99
-    [simulation]  duration [s], dt [s], integrator ("bs3" | "rk4"), output_interval [s]
+    [simulation]  duration [s], dt [s], integrator ("bs3" | "rk4" | "ros2"), output_interval [s]
     [initial]     q, dq = { value = [...], unit = "deg" | "rad", ... }; cable_on_drum [m]
     [inputs]      channel = number | { value, unit } | { unit, schedule = [ {t, value, ramp | smooth} ] }
     [vessel]      roll/pitch/yaw/surge/sway/heave = number | { value | offset, amplitude, frequency
@@ -45,7 +45,7 @@ TOP_KEYS = {"name", "title", "thesis", "about", "model", "parameters", "simulati
 MOTION_SOURCES = {"boom_tip": "boom_tip", "surface": "surface", "waves": "wave"}  # section -> input prefix
 SIMULATION_DEFAULTS = {"duration": 10.0, "dt": 0.01, "integrator": "bs3", "output_interval": 0.05,
                        "t_start": 0.0}
-INTEGRATORS = ("bs3", "rk4")
+INTEGRATORS = ("bs3", "rk4", "ros2")
 MAX_STEPS, MAX_OUTPUT_ROWS = 1e9, 2e7
 SI_DIMENSION = {"N": "force", "N m": "torque", "1": "dimensionless", "rad": "angle", "m": "length",
                 "m/s": "speed", "rad/s": "angular_rate", "Pa": "pressure"}

@@ -7,7 +7,7 @@
 #define NP 59
 #define NM 3
 #define NY 44
-#define NZ 9
+#define NZ 10
 #define NR 3
 #define ODE_SZ_W 70
 #define ODE_SZ_IW 0

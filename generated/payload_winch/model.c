@@ -108,7 +108,7 @@ static const casadi_int casadi_s1[3] = {15, 1, 1};
 static const casadi_int casadi_s2[3] = {59, 1, 1};
 static const casadi_int casadi_s3[3] = {3, 1, 1};
 static const casadi_int casadi_s4[3] = {44, 1, 1};
-static const casadi_int casadi_s5[3] = {9, 1, 1};
+static const casadi_int casadi_s5[3] = {10, 1, 1};
 static const casadi_int casadi_s6[29] = 
   {6, 6, 0, 3, 7, 11, 15, 17,
   20, 1, 3, 4, 0, 1, 3, 4,
@@ -128,7 +128,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a01=arg[3]? arg[3][1] : 0;
   a02=1.;
   a01=(a01==a02);
-  a03=arg[1]? arg[1][5] : 0;
+  a03=arg[1]? arg[1][14] : 0;
   a03=(a01?a03:0);
   a01=(!a01);
   a04=arg[2]? arg[2][31] : 0;
@@ -321,7 +321,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a46=arg[2]? arg[2][34] : 0;
   a47=(a46*a14);
   a47=(a47/a15);
-  a48=arg[1]? arg[1][12] : 0;
+  a48=arg[1]? arg[1][9] : 0;
   a49=(a48-a07);
   a49=(a49-a15);
   a49=(a47*a49);
@@ -331,7 +331,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a46=(a46*a34);
   a46=sqrt(a46);
   a50=(a50*a46);
-  a46=arg[1]? arg[1][13] : 0;
+  a46=arg[1]? arg[1][10] : 0;
   a34=(a46-a00);
   a51=(a24*a18);
   a52=arg[0]? arg[0][3] : 0;
@@ -554,8 +554,8 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a62=arg[2]? arg[2][54] : 0;
   a21=(a21*a62);
   a21=(a21-a30);
-  a30=arg[1]? arg[1][7] : 0;
-  a38=arg[1]? arg[1][8] : 0;
+  a30=arg[1]? arg[1][4] : 0;
+  a38=arg[1]? arg[1][5] : 0;
   a22=arg[2]? arg[2][52] : 0;
   a25=arg[0]? arg[0][5] : 0;
   a48=(a48-a15);
@@ -565,7 +565,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a46=(a46/a51);
   a46=(a38*a46);
   a46=(a30-a46);
-  a22=arg[1]? arg[1][9] : 0;
+  a22=arg[1]? arg[1][6] : 0;
   a15=casadi_fabs(a30);
   a23=1.0000000000000000e-02;
   a19=arg[2]? arg[2][47] : 0;
@@ -578,7 +578,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a18=(a18*a24);
   a47=(a18*a47);
   a05=(a05/a47);
-  a47=arg[1]? arg[1][10] : 0;
+  a47=arg[1]? arg[1][7] : 0;
   a24=(a42*a44);
   a04=(a04*a14);
   a17=(a17-a28);
@@ -621,7 +621,7 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a22=(a22?a03:0);
   a52=(a52+a22);
   a50=(a50-a52);
-  a52=arg[1]? arg[1][14] : 0;
+  a52=arg[1]? arg[1][11] : 0;
   a44=(a44+a52);
   a44=(a42*a44);
   a44=(a44+a45);
@@ -750,7 +750,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a02=arg[3]? arg[3][1] : 0;
   a03=1.;
   a04=(a02==a03);
-  a05=arg[1]? arg[1][5] : 0;
+  a05=arg[1]? arg[1][14] : 0;
   a05=(a04?a05:0);
   a04=(!a04);
   a06=arg[2]? arg[2][31] : 0;
@@ -942,7 +942,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a50=arg[2]? arg[2][34] : 0;
   a51=(a50*a15);
   a51=(a51/a16);
-  a52=arg[1]? arg[1][12] : 0;
+  a52=arg[1]? arg[1][9] : 0;
   a53=(a52-a00);
   a53=(a53-a16);
   a54=(a51*a53);
@@ -952,7 +952,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a50=(a50*a43);
   a50=sqrt(a50);
   a55=(a55*a50);
-  a50=arg[1]? arg[1][13] : 0;
+  a50=arg[1]? arg[1][10] : 0;
   a43=(a50-a01);
   a56=(a29*a19);
   a57=arg[0]? arg[0][3] : 0;
@@ -1154,7 +1154,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][5]=a16;
   if (res[0]!=0) res[0][6]=a53;
   if (res[0]!=0) res[0][7]=a49;
-  a53=arg[1]? arg[1][14] : 0;
+  a53=arg[1]? arg[1][11] : 0;
   a53=(a47+a53);
   a05=arg[3]? arg[3][2] : 0;
   a04=3.;
@@ -1181,8 +1181,8 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a62=arg[2]? arg[2][54] : 0;
   a63=(a63*a62);
   a63=(a63-a22);
-  a22=arg[1]? arg[1][7] : 0;
-  a62=arg[1]? arg[1][8] : 0;
+  a22=arg[1]? arg[1][4] : 0;
+  a62=arg[1]? arg[1][5] : 0;
   a45=arg[2]? arg[2][52] : 0;
   a23=arg[0]? arg[0][5] : 0;
   a52=(a52-a16);
@@ -1192,7 +1192,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a50=(a50/a56);
   a62=(a62*a50);
   a50=(a22-a62);
-  a45=arg[1]? arg[1][9] : 0;
+  a45=arg[1]? arg[1][6] : 0;
   a26=casadi_fabs(a22);
   a24=1.0000000000000000e-02;
   a20=arg[2]? arg[2][47] : 0;
@@ -1205,7 +1205,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a19=(a19*a29);
   a51=(a19*a51);
   a07=(a07/a51);
-  a51=arg[1]? arg[1][10] : 0;
+  a51=arg[1]? arg[1][7] : 0;
   a29=(a46*a47);
   a26=(a06*a15);
   a21=(a18-a21);
@@ -1282,7 +1282,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][12]=a35;
   if (res[0]!=0) res[0][13]=a48;
   if (res[0]!=0) res[0][14]=a02;
-  a02=arg[1]? arg[1][3] : 0;
+  a02=arg[1]? arg[1][12] : 0;
   if (res[0]!=0) res[0][15]=a02;
   if (res[0]!=0) res[0][16]=a08;
   if (res[0]!=0) res[0][17]=a11;
@@ -1405,14 +1405,14 @@ CASADI_SYMBOL_EXPORT int cs_out_work_bytes(casadi_int *sz_arg, casadi_int* sz_re
   return 0;
 }
 
-/* cs_guards:(x[6],u[15],p[59],m[3])->(z[9]) */
+/* cs_guards:(x[6],u[15],p[59],m[3])->(z[10]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
   casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
   casadi_real a48, a49, a50, a51, a52, a53, a54;
-  a00=arg[1]? arg[1][12] : 0;
+  a00=arg[1]? arg[1][9] : 0;
   a01=arg[0]? arg[0][0] : 0;
   a00=(a00-a01);
   a02=arg[2]? arg[2][42] : 0;
@@ -1461,7 +1461,7 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a10=(a10*a07);
   a10=sqrt(a10);
   a00=(a00*a10);
-  a10=arg[1]? arg[1][13] : 0;
+  a10=arg[1]? arg[1][10] : 0;
   a03=arg[0]? arg[0][1] : 0;
   a10=(a10-a03);
   a11=(a09*a04);
@@ -1473,9 +1473,12 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   if (res[0]!=0) res[0][1]=a08;
   a00=arg[2]? arg[2][0] : 0;
   a10=(a01-a00);
-  a11=arg[1]? arg[1][3] : 0;
+  a11=arg[1]? arg[1][12] : 0;
   a10=(a10-a11);
   if (res[0]!=0) res[0][2]=a10;
+  a10=arg[1]? arg[1][13] : 0;
+  a10=(a03-a10);
+  if (res[0]!=0) res[0][3]=a10;
   a10=arg[2]? arg[2][31] : 0;
   a11=0.;
   a13=arg[1]? arg[1][0] : 0;
@@ -1814,16 +1817,16 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a23=(a23+a07);
   a23=(a23+a08);
   a22=(a22/a23);
-  a23=arg[1]? arg[1][5] : 0;
+  a23=arg[1]? arg[1][14] : 0;
   a22=(a22-a23);
-  if (res[0]!=0) res[0][3]=a22;
-  a22=arg[1]? arg[1][6] : 0;
-  a22=(a22-a26);
   if (res[0]!=0) res[0][4]=a22;
-  a22=arg[1]? arg[1][11] : 0;
+  a22=arg[1]? arg[1][3] : 0;
   a22=(a22-a26);
   if (res[0]!=0) res[0][5]=a22;
-  if (res[0]!=0) res[0][6]=a12;
+  a22=arg[1]? arg[1][8] : 0;
+  a22=(a22-a26);
+  if (res[0]!=0) res[0][6]=a22;
+  if (res[0]!=0) res[0][7]=a12;
   a04=(a04*a09);
   a07=(a07*a02);
   a10=(a10*a05);
@@ -1836,9 +1839,9 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a07=arg[2]? arg[2][57] : 0;
   a24=(a04+a07);
   a24=(-a24);
-  if (res[0]!=0) res[0][7]=a24;
+  if (res[0]!=0) res[0][8]=a24;
   a04=(a04-a07);
-  if (res[0]!=0) res[0][8]=a04;
+  if (res[0]!=0) res[0][9]=a04;
   return 0;
 }
 
@@ -1927,13 +1930,13 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a00=arg[3]? arg[3][1] : 0;
   a01=1.;
   a00=(a00==a01);
-  a02=arg[1]? arg[1][3] : 0;
+  a02=arg[1]? arg[1][12] : 0;
   a03=arg[2]? arg[2][0] : 0;
   a02=(a02+a03);
   a02=(a00?a02:0);
   a04=(!a00);
   a05=arg[1]? arg[1][0] : 0;
-  a06=arg[1]? arg[1][12] : 0;
+  a06=arg[1]? arg[1][9] : 0;
   a07=arg[2]? arg[2][42] : 0;
   a08=arg[2]? arg[2][43] : 0;
   a07=(a07-a08);
@@ -1995,9 +1998,9 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a03=(a04?a03:0);
   a02=(a02+a03);
   if (res[0]!=0) res[0][0]=a02;
-  a02=arg[1]? arg[1][4] : 0;
-  a00=(a00?a02:0);
   a02=arg[1]? arg[1][13] : 0;
+  a00=(a00?a02:0);
+  a02=arg[1]? arg[1][10] : 0;
   a04=(a04?a02:0);
   a00=(a00+a04);
   if (res[0]!=0) res[0][1]=a00;
@@ -2357,7 +2360,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a088=arg[2]? arg[2][34] : 0;
   a089=(a088*a038);
   a089=(a089/a050);
-  a090=arg[1]? arg[1][12] : 0;
+  a090=arg[1]? arg[1][9] : 0;
   a091=(a090-a006);
   a091=(a091-a050);
   a092=(a089*a091);
@@ -2368,7 +2371,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a088=(a088*a094);
   a088=sqrt(a088);
   a093=(a093*a088);
-  a088=arg[1]? arg[1][13] : 0;
+  a088=arg[1]? arg[1][10] : 0;
   a095=arg[0]? arg[0][1] : 0;
   a096=(a088-a095);
   a097=(a077*a062);
@@ -2811,8 +2814,8 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a012=(a012*a078);
   a028=arg[2]? arg[2][46] : 0;
   a012=(a012-a028);
-  a033=arg[1]? arg[1][7] : 0;
-  a035=arg[1]? arg[1][8] : 0;
+  a033=arg[1]? arg[1][4] : 0;
+  a035=arg[1]? arg[1][5] : 0;
   a039=arg[2]? arg[2][52] : 0;
   a041=arg[0]? arg[0][5] : 0;
   a090=(a090-a050);
@@ -2822,7 +2825,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a088=(a088/a097);
   a088=(a035*a088);
   a088=(a033-a088);
-  a041=arg[1]? arg[1][9] : 0;
+  a041=arg[1]? arg[1][6] : 0;
   a033=casadi_fabs(a033);
   a090=1.0000000000000000e-02;
   a045=arg[2]? arg[2][47] : 0;
@@ -2835,7 +2838,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a077=(a062*a077);
   a033=(a077*a089);
   a004=(a004/a033);
-  a090=arg[1]? arg[1][10] : 0;
+  a090=arg[1]? arg[1][7] : 0;
   a047=(a008*a002);
   a051=(a003*a038);
   a054=(a054-a080);
@@ -3022,7 +3025,7 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a090=(a073*a090);
   a051=(-a090);
   a051=(a111?a051:0);
-  a074=arg[1]? arg[1][14] : 0;
+  a074=arg[1]? arg[1][11] : 0;
   a002=(a002+a074);
   a074=(a002*a094);
   a091=(a091-a074);
@@ -3238,7 +3241,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a00=5.0000000000000000e-01;
   a01=arg[4]? arg[4][0] : 0;
   a01=(a00<a01);
-  a02=arg[1]? arg[1][3] : 0;
+  a02=arg[1]? arg[1][12] : 0;
   a03=arg[2]? arg[2][0] : 0;
   a02=(a02+a03);
   a02=(a01?a02:0);
@@ -3247,7 +3250,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a05=(a03?a04:0);
   a02=(a02+a05);
   if (res[0]!=0) res[0][0]=a02;
-  a02=arg[1]? arg[1][4] : 0;
+  a02=arg[1]? arg[1][13] : 0;
   a01=(a01?a02:0);
   a02=arg[0]? arg[0][1] : 0;
   a03=(a03?a02:0);
@@ -3306,7 +3309,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a08=arg[2]? arg[2][33] : 0;
   a17=(a10*a08);
   a17=(a17/a16);
-  a11=arg[1]? arg[1][12] : 0;
+  a11=arg[1]? arg[1][9] : 0;
   a11=(a11-a04);
   a11=(a11-a16);
   a17=(a17*a11);
@@ -3316,7 +3319,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a10=(a10*a14);
   a10=sqrt(a10);
   a11=(a11*a10);
-  a10=arg[1]? arg[1][13] : 0;
+  a10=arg[1]? arg[1][10] : 0;
   a10=(a10-a02);
   a12=(a12*a06);
   a12=(a12*a05);
