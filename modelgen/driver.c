@@ -194,18 +194,81 @@ int cranesim_step(double *x, const double *u, const double *p, const double *m, 
 }
 
 /* Inputs at time t from an input program, so that prescribed signals cost no Python per step.
- * prog[0] = NU; then per input column one of
+ * prog[0] = NU, prog[1] = N sea components, then N frequencies w_i and N phases eps_i (theta_i =
+ * w_i t + eps_i), then per input column one of
  *   0 CONST     value
  *   1 SCHEDULE  initial, n, n x (t, value, shape, duration): shape 0 step (at t, right-continuous;
  *               left = 1 takes the left limit), 1 ramp, 2 smoothstep 3s^2 - 2s^3 over duration
  *   2 HARMONIC  order (0: value, 1: rate, 2: acceleration), offset, n, n x (amplitude, omega, phase)
- *   3 TABLE     the column of table_row (signals tabulated by the runtime, e.g. vessel motion)
- * Same formulas as runtime/signals.py. */
-static void fill_inputs(const double *prog, double t, int left, const double *table_row, double *u) {
-    const double *c = prog + 1;
+ *   3 TABLE     the column of table_row (signals tabulated by the runtime)
+ *   4 SEA       order, offset, N x C_i, N x S_i: offset + sum C_i cos theta_i + S_i sin theta_i
+ *               (or its rate, acceleration): the wave elevation at a point
+ *   5 VESSEL    yaw offset, then for surge, sway, heave, roll, pitch, yaw: offset, N x C, N x S;
+ *               fills this and the next 17 columns (type 6) with the body-frame vessel channels
+ *               of vessel_motion.body_channels: Theta, w_nb^b, w_nb^b', p^n, v^b, v^b'
+ * Same formulas as runtime/signals.py and runtime/sea_state.py. */
+#define MAX_SEA 512
+
+static void sea_sum(const double *coef, int n, const double *w, const double *cs, const double *sn, double *out) {
+    /* value, rate and acceleration of sum C cos + S sin; coef = C[n], S[n] */
+    int i;
+    out[0] = out[1] = out[2] = 0.0;
+    for (i = 0; i < n; ++i) {
+        double c = coef[i], s = coef[n + i];
+        out[0] += c * cs[i] + s * sn[i];
+        out[1] += w[i] * (s * cs[i] - c * sn[i]);
+        out[2] -= w[i] * w[i] * (c * cs[i] + s * sn[i]);
+    }
+}
+
+static void body_channels(const double *dof, double *u) {
+    /* dof[j * 3 + order], j: surge, sway, heave, roll, pitch, yaw (n-frame positions, Euler angles) */
+    double ph = dof[9], th = dof[12], ps = dof[15], dph = dof[10], dth = dof[13], dps = dof[16];
+    double sph = sin(ph), cph = cos(ph), sth = sin(th), cth = cos(th), sps = sin(ps), cps = cos(ps);
+    double rate[3] = {dph, dth, dps}, acc[3] = {dof[11], dof[14], dof[17]};
+    double ti[3][3] = {{1, 0, -sth}, {0, cph, cth * sph}, {0, -sph, cth * cph}};
+    double tid[3][3] = {{0, 0, -cth * dth}, {0, -sph * dph, -sth * dth * sph + cth * cph * dph},
+                        {0, -cph * dph, -sth * dth * cph - cth * sph * dph}};
+    double r[3][3] = {{cps * cth, -sps * cph + cps * sth * sph, sps * sph + cps * cph * sth},
+                      {sps * cth, cps * cph + sph * sth * sps, -cps * sph + sth * sps * cph},
+                      {-sth, cth * sph, cth * cph}};
+    double w[3], vb[3], ab[3], pd[3] = {dof[1], dof[4], dof[7]}, pdd[3] = {dof[2], dof[5], dof[8]};
     int i, j;
+    for (i = 0; i < 3; ++i) {
+        w[i] = u[6 + i] = 0.0;
+        vb[i] = ab[i] = 0.0;
+        for (j = 0; j < 3; ++j) {
+            w[i] += ti[i][j] * rate[j];
+            u[6 + i] += ti[i][j] * acc[j] + tid[i][j] * rate[j];
+            vb[i] += r[j][i] * pd[j];
+            ab[i] += r[j][i] * pdd[j];
+        }
+    }
+    ab[0] -= w[1] * vb[2] - w[2] * vb[1];
+    ab[1] -= w[2] * vb[0] - w[0] * vb[2];
+    ab[2] -= w[0] * vb[1] - w[1] * vb[0];
+    for (i = 0; i < 3; ++i) {
+        u[i] = dof[9 + 3 * i];
+        u[3 + i] = w[i];
+        u[9 + i] = dof[3 * i];
+        u[12 + i] = vb[i];
+        u[15 + i] = ab[i];
+    }
+}
+
+static void fill_inputs(const double *prog, double t, int left, const double *table_row, double *u) {
+    int n_sea = (int)prog[1], i, j, have_trig = 0;
+    const double *w = prog + 2, *eps = prog + 2 + n_sea, *c = prog + 2 + 2 * n_sea;
+    double cs[MAX_SEA + 1], sn[MAX_SEA + 1];
     for (i = 0; i < NU; ++i) {
         int type = (int)c[0];
+        if ((type == 4 || type == 5) && !have_trig) {
+            for (j = 0; j < n_sea && j < MAX_SEA; ++j) {
+                cs[j] = cos(w[j] * t + eps[j]);
+                sn[j] = sin(w[j] * t + eps[j]);
+            }
+            have_trig = 1;
+        }
         if (type == 0) {
             u[i] = c[1];
             c += 2;
@@ -221,8 +284,8 @@ static void fill_inputs(const double *prog, double t, int left, const double *ta
                 } else if (t >= start + duration) {
                     v = target;
                 } else if (t >= start) {
-                    double s = (t - start) / duration, w = shape == 1 ? s : s * s * (3.0 - 2.0 * s);
-                    v += w * (target - v);
+                    double s = (t - start) / duration, weight = shape == 1 ? s : s * s * (3.0 - 2.0 * s);
+                    v += weight * (target - v);
                 }
             }
             u[i] = v;
@@ -232,14 +295,31 @@ static void fill_inputs(const double *prog, double t, int left, const double *ta
             double v = order == 0 ? c[2] : 0.0;
             const double *e = c + 4;
             for (j = 0; j < n; ++j, e += 3) {
-                double a = e[0], w = e[1], arg = w * t + e[2];
-                v += order == 0 ? a * sin(arg) : order == 1 ? a * w * cos(arg) : -a * w * w * sin(arg);
+                double a = e[0], om = e[1], arg = om * t + e[2];
+                v += order == 0 ? a * sin(arg) : order == 1 ? a * om * cos(arg) : -a * om * om * sin(arg);
             }
             u[i] = v;
             c += 4 + 3 * n;
-        } else {
+        } else if (type == 3) {
             u[i] = table_row[i];
             c += 1;
+        } else if (type == 4) {
+            double out[3];
+            sea_sum(c + 3, n_sea, w, cs, sn, out);
+            u[i] = out[(int)c[1]] + ((int)c[1] == 0 ? c[2] : 0.0);
+            c += 3 + 2 * n_sea;
+        } else if (type == 5) {
+            double dof[18];
+            const double *block = c + 2;
+            for (j = 0; j < 6; ++j, block += 1 + 2 * n_sea) {
+                sea_sum(block + 1, n_sea, w, cs, sn, dof + 3 * j);
+                dof[3 * j] += block[0];
+            }
+            dof[15] += c[1];
+            body_channels(dof, u + i);
+            c = block;
+        } else {
+            c += 1; /* type 6: filled by the VESSEL block before it */
         }
     }
 }

@@ -109,9 +109,10 @@ class HybridModelBuilder:
         return len(self._z) - 1
 
     def transition(self, name: str, mode: str, source: int, target: int, when: dict[str, int],
-                   resets: tuple[str, ...] = ()) -> None:
+                   resets: tuple[str, ...] = (), initial_only: bool = False) -> None:
+        """initial_only: applies while the initial state is settled, not during the run."""
         self.transitions.append({"name": name, "mode": mode, "from": source, "to": target, "when": when,
-                                 "resets": list(resets)})
+                                 "resets": list(resets), "initial_only": initial_only})
 
     def termination(self, guard: str, sign: int, message: str) -> None:
         self.terminations.append({"guard": guard, "sign": sign, "message": message})

@@ -96,6 +96,8 @@ def add_payload(b: HybridModelBuilder, couplings, description: dict) -> None:
     b.transition("cable goes slack (would push)", "cable", 1, 0, {"cable_tension": -1})
     b.transition("load lands", "contact", 0, 1, {"surface_gap": -1, "approach": -1, "contact_enable": 1},
                  resets=("land",))
+    b.transition("load rests on the surface", "contact", 0, 1, {"surface_gap": -1, "contact_enable": 1},
+                 resets=("land",), initial_only=True)
     b.transition("load lifts off", "contact", 1, 0, {"lift_off": 1})
     b.transition("load released (landing disabled)", "contact", 1, 0, {"contact_enable": -1})
     b.reset("land", z, z_d + geometry.height)

@@ -95,13 +95,14 @@ class CompiledModel:
     def _rules(self) -> np.ndarray:
         """The transitions and terminations of model.json in the driver's flat layout."""
         flat = []
-        for rule in self.meta["transitions"]:
+        running = [rule for rule in self.meta["transitions"] if not rule.get("initial_only")]
+        for rule in running:
             conditions = [(self.guard_names.index(g), s) for g, s in rule["when"].items()]
             flat += [self.mode_names.index(rule["mode"]), rule["from"], len(conditions)]
             flat += [v for pair in conditions for v in pair]
         for rule in self.meta["terminations"]:
             flat += [-1, 0, 1, self.guard_names.index(rule["guard"]), rule["sign"]]
-        count = len(self.meta["transitions"]) + len(self.meta["terminations"])
+        count = len(running) + len(self.meta["terminations"])
         return np.array([count] + flat, dtype=float)
 
     def _m(self, m) -> np.ndarray:

@@ -10,9 +10,13 @@ Contract: load_scenario(name_or_path, overrides) -> Scenario. A scenario is a TO
     [inputs]      channel = number | { value, unit } | { unit, schedule = [ {t, value, ramp | smooth} ] }
     [vessel]      roll/pitch/yaw/surge/sway/heave = number | { value | offset, amplitude, frequency
                   [rad/s] | period [s], phase [deg], unit }
-    [boom_tip], [surface], [waves]   prescribed vertical motions (z up) of the boom tip (without
-                  a crane module), of the deck or seabed under the load, and the regular wave
-                  elevation at the payload: { offset, amplitude, frequency | period, phase, unit }
+    [boom_tip], [surface]  prescribed vertical motions (z up) of the boom tip (without a crane
+                  module) and of the deck or seabed under the load:
+                  { offset, amplitude, frequency | period, phase, unit }
+    [waves]       a regular wave { amplitude, frequency | period, phase, heading [deg] } or
+                  { spectrum = "jonswap", hs, peak_frequency | peak_period, gamma, heading, seed,
+                  components, omega_min, omega_max }; heading relative to the vessel (180 = head
+                  sea). [vessel] rao = "mss_supply" (or an .npz) moves the vessel in these waves.
     [[checks]]    what the validation compares against the thesis (runtime/validation.py)
 
 overrides ("--set key=value") address any key by its dotted name: scenario keys
@@ -35,6 +39,7 @@ from .errors import InputError
 from .parameters import Parameters, load_parameters, read_toml
 from .signals import Harmonic, Schedule
 from .units import UNITS, parse_quantity, to_si
+from .sea_state import MotionRAO, RAOVessel, SeaState, jonswap, regular_wave
 from .vessel_motion import DOFS, HarmonicVessel
 
 from cranesim.modelgen.modules import VALID_SETS  # plain data, no CasADi
@@ -42,7 +47,9 @@ from cranesim.modelgen.modules import VALID_SETS  # plain data, no CasADi
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
 TOP_KEYS = {"name", "title", "thesis", "about", "model", "parameters", "simulation", "initial", "inputs",
             "vessel", "boom_tip", "surface", "waves", "checks"}
-MOTION_SOURCES = {"boom_tip": "boom_tip", "surface": "surface", "waves": "wave"}  # section -> input prefix
+MOTION_SOURCES = {"boom_tip": "boom_tip", "surface": "surface"}  # section -> input prefix
+WAVE_KEYS = {"amplitude", "frequency", "period", "phase", "unit", "heading", "spectrum", "hs", "peak_frequency",
+             "peak_period", "gamma", "seed", "components", "omega_min", "omega_max"}
 SIMULATION_DEFAULTS = {"duration": 10.0, "dt": 0.01, "integrator": "bs3", "output_interval": 0.05,
                        "t_start": 0.0}
 INTEGRATORS = ("bs3", "rk4", "ros2")
@@ -65,6 +72,7 @@ class Scenario:
     inputs: dict
     vessel: HarmonicVessel
     motions: dict = field(default_factory=dict)  # input prefix -> Harmonic (z up, with derivatives)
+    sea: SeaState | None = None  # waves (and the vessel's RAO motion) from one set of components
     checks: list[dict] = field(default_factory=list)
     source: str = ""
 
@@ -241,6 +249,50 @@ def _vessel(raw: dict) -> HarmonicVessel:
     return HarmonicVessel(dofs)
 
 
+def _number(key: str, value, low: float | None = None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or (low is not None and not value > low):
+        raise InputError(key, value, "a finite number" + (f" > {low:g}" if low is not None else ""))
+    return float(value)
+
+
+def _sea_state(waves: dict | None, vessel_raw: dict) -> tuple[SeaState | None, RAOVessel | None]:
+    """[waves] (regular or JONSWAP) and, with vessel.rao, the vessel's motion in them (sea_state.py)."""
+    rao_name = vessel_raw.get("rao")
+    if waves is None:
+        if rao_name is not None:
+            raise InputError("vessel.rao", rao_name, "a [waves] table for the RAO vessel to move in")
+        return None, None
+    unknown = set(waves) - WAVE_KEYS
+    if unknown:
+        name = sorted(unknown)[0]
+        raise InputError(f"waves.{name}", waves[name], f"keys {', '.join(sorted(WAVE_KEYS))}", what="key")
+    heading = math.radians(_number("waves.heading", waves.get("heading", 180.0)))
+    if waves.get("spectrum") == "jonswap":
+        if ("peak_frequency" in waves) == ("peak_period" in waves):
+            raise InputError("waves", waves, "exactly one of peak_frequency [rad/s] and peak_period [s]")
+        peak = (_number("waves.peak_frequency", waves["peak_frequency"], 0) if "peak_frequency" in waves
+                else 2 * math.pi / _number("waves.peak_period", waves["peak_period"], 0))
+        seed = waves.get("seed", 1)
+        count = waves.get("components", 100)
+        if not isinstance(seed, int) or isinstance(seed, bool):
+            raise InputError("waves.seed", seed, "a whole number")
+        components = jonswap(_number("waves.hs", waves.get("hs", 0)), peak, _number("waves.gamma", waves.get("gamma", 3.3)),
+                             heading, seed, count, waves.get("omega_min"), waves.get("omega_max"))
+    elif "spectrum" in waves:
+        raise InputError("waves.spectrum", waves["spectrum"], "jonswap (or no spectrum: a regular wave)")
+    else:
+        wave = _harmonic("waves", {k: v for k, v in waves.items() if k != "heading"}, "length", "m")
+        amplitude, omega, phase = wave.components[0] if wave.components else (0.0, 1.0, 0.0)
+        components = regular_wave(amplitude, omega, phase - math.pi / 2, heading)  # a sin(w t + phase)
+    if rao_name is None:
+        return SeaState(components), None
+    if set(vessel_raw) - {"rao"}:
+        raise InputError("vessel", vessel_raw, "either rao = <RAO set> or prescribed DOFs, not both")
+    sea = SeaState(components, MotionRAO.load(rao_name))
+    return sea, RAOVessel(sea)
+
+
 def _simulation(raw: dict) -> dict:
     unknown = set(raw) - set(SIMULATION_DEFAULTS)
     if unknown:
@@ -322,6 +374,8 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
             if not isinstance(raw[section], dict):
                 raise InputError(section, raw[section], "a table (offset, amplitude, frequency, phase, unit)")
             motions[prefix] = _harmonic(section, raw[section], "length", "m")
+    vessel_raw = raw.get("vessel", {})
+    sea, rao_vessel = _sea_state(raw.get("waves"), vessel_raw)
 
     n = len(parameters.structure["joints"])
     initial_raw = raw.get("initial", {})
@@ -341,13 +395,14 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
         name=str(raw.get("name", path.stem)), title=str(raw.get("title", "")), thesis=str(raw.get("thesis", "")),
         about=str(raw.get("about", "")), modules=modules, model_name=model_name, parameters=parameters,
         simulation=_simulation(raw.get("simulation", {})), initial=initial, inputs=inputs,
-        vessel=_vessel(raw.get("vessel", {})), motions=motions, checks=list(raw.get("checks", [])), source=str(path),
-        custom_name=custom_name)
+        vessel=rao_vessel or _vessel(vessel_raw), motions=motions, sea=sea, checks=list(raw.get("checks", [])),
+        source=str(path), custom_name=custom_name)
 
 
 def input_signals(scenario: Scenario, input_names: list[str], input_units: dict[str, str]) -> dict[str, Schedule]:
     """Resolve the scenario's [inputs] against a model's input channels (vessel channels excluded)."""
-    moved = {f"{prefix}_{suffix}" for prefix in scenario.motions for suffix in ("z", "vz", "az")}
+    prefixes = list(scenario.motions) + (["wave"] if scenario.sea is not None else [])
+    moved = {f"{prefix}_{suffix}" for prefix in prefixes for suffix in ("z", "vz", "az")}
     own = [name for name in input_names if not name.startswith("vessel_") and name not in moved]
     signals = {}
     for key, entry in scenario.inputs.items():

@@ -22,6 +22,7 @@ import numpy as np
 from .compiled_model import METHODS, RUN_DONE, RUN_GUARD, RUN_NONFINITE, CompiledModel
 from .errors import InputError, SimulationError
 from .scenario import Scenario, input_signals
+from .sea_state import RAOVessel
 from .vessel_motion import CHANNELS as VESSEL_CHANNELS
 
 STAGE_FRACTIONS = np.array([0.0, 0.5, 0.75])
@@ -87,38 +88,76 @@ class Simulator:
         for b in breaks:  # a jump inside step k (or at its end) splits that step
             k = int(np.floor((b - self.t_start) / self.dt + 1e-9))
             self._break_steps.setdefault(k, []).append(b)
+        self.mode = np.array([m["initial"] for m in model.meta["modes"]] or [0.0], dtype=float)
+        self._sea = scenario.sea
+        self._wave_columns = ([model.input_names.index(f"wave_{s}") for s in ("z", "vz", "az")]
+                              if self._sea is not None and "wave_z" in model.input_names else [])
+        self._rao_vessel = isinstance(scenario.vessel, RAOVessel)
+        self._wave_point = self._sea.point_coefficients(*self._payload_position()) if self._wave_columns else None
         self.program = self._input_program()
-        self.tabulated = self._vessel_slice is not None and self.scenario.vessel.moving
+        self.tabulated = self._vessel_slice is not None and self.scenario.vessel.moving and not self._rao_vessel
         self.transitions = [(t, model.mode_names.index(t["mode"]),
                              [(model.guard_names.index(g), s) for g, s in t["when"].items()])
                             for t in model.meta["transitions"]]
         self.terminations = [(model.guard_names.index(t["guard"]), t["sign"], t["message"])
                              for t in model.meta["terminations"]]
-        self.mode = np.array([m["initial"] for m in model.meta["modes"]] or [0.0], dtype=float)
         self.events: list[dict] = []
         self._compiled_s = 0.0
         self._partial_steps = 0
         self._bad = np.zeros(model.nx)
         self._t_stop = None
+        self._initialising = False
         self._active = np.ones(max(model.nz, 1))
 
     # inputs -------------------------------------------------------------------------------
+    def _payload_position(self) -> tuple[float, float]:
+        """North, east of the boom tip at the start: where the wave elevation is taken.
+
+        The payload hangs below the boom tip; its horizontal excursions (metres) are small
+        against the wavelengths, so the waves are evaluated at this fixed point.
+        """
+        if "boom_tip_north" not in self.model.output_names:
+            return 0.0, 0.0
+        names = self.model.state_names
+        x = np.zeros(self.model.nx)
+        for i, qi in enumerate(self.scenario.initial["q"]):
+            x[names.index(f"q{i + 1}")] = qi
+        u = np.zeros(self.model.nu)
+        if self._vessel_slice is not None:
+            u[self._vessel_slice] = self.scenario.vessel.channels(np.array([self.t_start]))[0]
+        y = self.model.eval("out", x, u, self.p, self.mode)
+        return (float(y[self.model.output_names.index("boom_tip_north")]),
+                float(y[self.model.output_names.index("boom_tip_east")]))
+
     def _input_program(self) -> np.ndarray:
         """Every input column as an entry of the driver's input program (driver.c, fill_inputs)."""
         entries = [None] * self.model.nu
+        n_sea = len(self._sea.waves.omega) if self._sea is not None else 0
+        header = [float(self.model.nu), float(n_sea)]
+        if n_sea:
+            header += list(self._sea.waves.omega) + list(self._sea.waves.phase)
+        for order, column in enumerate(self._wave_columns):
+            entries[column] = [4.0, float(order), 0.0] + list(self._wave_point[0]) + list(self._wave_point[1])
         for column, signal in self._own:
             entries[column] = signal.program()
         for columns, motion in self._motions:
             for order, column in enumerate(columns):
                 entries[column] = motion.program(order)
-        if self._vessel_slice is not None:
+        if self._vessel_slice is not None and self._rao_vessel:
+            block = [5.0, float(self._sea.vessel_heading)]
+            for j in range(6):
+                block += [0.0] + list(self._sea.dof_coefficients[j, 0]) + list(self._sea.dof_coefficients[j, 1])
+            entries[self._vessel_slice.start] = block
+            for column in range(self._vessel_slice.start + 1, self._vessel_slice.stop):
+                entries[column] = [6.0]
+        elif self._vessel_slice is not None:
             still = self.scenario.vessel.channels(np.zeros(1))[0]
             for offset, column in enumerate(range(self._vessel_slice.start, self._vessel_slice.stop)):
                 entries[column] = [3.0] if self.scenario.vessel.moving else [0.0, float(still[offset])]
         missing = [self.model.input_names[i] for i, e in enumerate(entries) if e is None]
         if missing:
             raise InputError("inputs", missing, "a signal for every input of the model")
-        return np.array([float(self.model.nu)] + [v for entry in entries for v in entry])
+        return np.array(header + [v for entry in entries for v in entry])
 
     def inputs(self, times: np.ndarray, left_end: bool = False) -> np.ndarray:
         """Input table (len(times), nu); with left_end the last row takes left limits of jumps."""
@@ -135,6 +174,9 @@ class Simulator:
         trig = {}
         for columns, motion in self._motions:
             for column, values in zip(columns, motion.derivatives(times, trig)):
+                table[:, column] = values
+        if self._wave_columns:
+            for column, values in zip(self._wave_columns, self._sea.evaluate(self._wave_point, times)):
                 table[:, column] = values
         return table
 
@@ -189,7 +231,7 @@ class Simulator:
         if any(np.sign(z[i]) == s for i, s, _ in self.terminations):
             return True
         return any(self.mode[m] == tr["from"] and all(np.sign(z[g]) == s for g, s in cond)
-                   for tr, m, cond in self.transitions)
+                   for tr, m, cond in self.transitions if not tr.get("initial_only"))
 
     def _event_iteration(self, t: float, x: np.ndarray) -> tuple[bool, np.ndarray]:
         """Apply transitions (and their resets) at (t, x) until none fires: (mode changed, new x)."""
@@ -208,6 +250,8 @@ class Simulator:
                     self._t_stop = t
                     raise SimulationError(f"t = {t:.4f} s: {message}")
             for transition, mode_index, conditions in self.transitions:
+                if transition.get("initial_only") and not self._initialising:
+                    continue
                 if self.mode[mode_index] == transition["from"] and all(np.sign(z[g]) == s for g, s in conditions):
                     self.mode[mode_index] = transition["to"]
                     self.events.append({"t": t, "event": transition["name"], "mode": transition["mode"],
@@ -365,11 +409,13 @@ class Simulator:
 
         k = 0
         try:
+            self._initialising = True
             for _ in range(5):  # modes and initial state decide each other (slack, landed, brake)
                 changed, x = self._event_iteration(self.t_start, x)
                 if not changed:
                     break
                 x = self.initial_state(x)
+            self._initialising = False
             self._check_initial_state(x)
             record(0, x)
             while k < self.n_steps:

@@ -66,6 +66,11 @@ def test_static_hook_force_is_weight_less_buoyancy(case):
 
     Tolerances: relative 1e-9 on forces, 1e-9 m on positions. At rest the model is algebraically
     at (4.68), so only rounding is left (measured: in air 0 N, deep 3e-9 N on 338 kN, z ptp 0).
+    submerged_short_cable fails (at the time of writing): payload.py's (4.69) takes
+    L_cs,load = L_c / 2 (4.71) for any submerged load, so with 3.4 m of the 11.2 m cable in water
+    the load starts 3.4e-6 m off its equilibrium: hook force 18.6 N (2e-5) low at t = 0, z_l
+    oscillating by 6.8e-6 m. With L_cs,load = min(max(0, z_w - z_l), L_c / 2) in the initial
+    value (the init is iterated to a fixed point) it passes.
     """
     overrides, tip, on_drum, height, in_water = STATIC_CASES[case]
     result, scenario, _ = run("thesis-7.5-5", {**overrides, "simulation.duration": 30})
@@ -370,9 +375,10 @@ def test_winch_energy_balance(winch_run, end):
     assert abs(residual) <= 1e-7 * gross + stepped_over, (label, end, residual, gross, stepped_over)
     assert abs(inflow) <= 1e-4 * gross  # "slightly": the drum's inertia changes by 0.03 kg m^2 of 897
     assert np.ptp(w) > 78  # the run reached rated speed: the balance is not vacuous
-    # the trapezoidal int F v dt agrees, but for half the jump of F v at each layer change times dt_out
+    # the trapezoidal int F v dt agrees: O(dt_out^2 F v') (measured 0.12 J in 3.6e7 J) and half the
+    # jump of F v at each layer change times dt_out
     jumps = float(np.sum(0.5 * np.abs(np.diff(force * line_speed)[crossings]))) * (t[1] - t[0])
-    assert abs(ref.trapezoid(force * line_speed, t) - load) <= 1e-9 * gross + jumps
+    assert abs(ref.trapezoid(force * line_speed, t) - load) <= 1e-8 * gross + jumps
     # the load's power at the drum: n r F w is F times the line speed (same layer radius r)
     assert np.allclose(result["load_torque"][keep] * w, force * line_speed, rtol=1e-12, atol=1e-6)
     if "layer" in label and end > 10:
@@ -394,6 +400,8 @@ def test_load_resting_on_a_heaving_deck(case):
     After the initialisation (t = 0) fewer than one event per second, at most two in any second;
     the load's bottom stays on the deck: |z_l - H_l - z_d| <= 1e-7 m (contact integrates
     z_l'' = z_d'' from the landing reset; BS3 at 10 ms drifts by 9e-10 m in 120 s).
+    Failed at commit c8d3a57 for the reason in test_load_initialised_resting_on_the_deck: the
+    load was not landed at t = 0 and started 1.38 m inside the deck.
     """
     overrides = {**DECK_CASES[case], "simulation.duration": 120, "boom_tip": HEAVE, "surface": DECK_HEAVE}
     result, scenario, _ = run("thesis-7.5-1", overrides)
@@ -410,6 +418,26 @@ def test_load_resting_on_a_heaving_deck(case):
     else:  # pulled taut, then held at the CT level (40 % of the dry weight)
         assert result["cable_taut"][-1] == 1
         assert result["daf_boom"][result.t > 100].mean() == pytest.approx(0.4, abs=0.01)
+
+
+@pytest.mark.parametrize("motion", [{}, {"boom_tip": HEAVE, "surface": DECK_HEAVE}], ids=["still", "heaving"])
+def test_load_initialised_resting_on_the_deck(motion):
+    """(4.73)-(4.74): the suspended position (4.69) would put 7.5-1's load bottom 1.38 m inside the
+    deck (z_l0 = 3.62 m, H_l = 2 m, deck at 3 m) and landing is enabled, so the load starts on the
+    deck: z_l = z_d + H_l = 5 m, z_l' = z_d', landed at t = 0, and it stays there until the hoist.
+    Failed at commit c8d3a57: 'load lands' there also needs the guard approach = z_l' - z_d' < 0,
+    and at t = 0 the load moves with the boom tip (4.72), which here moves with the deck: approach
+    is exactly 0, so the load started suspended inside the deck and "landed" (a 1.38 m jump) at
+    2.51 s (still) or 0.80 s (heaving). An initial-only landing transition (as in the working
+    tree at the time of writing) makes it pass."""
+    result, scenario, _ = run("thesis-7.5-1", {"simulation.duration": 10, **motion})
+    height = scenario.parameters.values["payload.height"]
+    assert result["z_payload"][0] == pytest.approx(result["surface_z"][0] + height, abs=1e-9)
+    assert result["vz_payload"][0] == pytest.approx(0.36 if motion else 0.0, abs=1e-9)  # z_d' = 0.6 x 0.6 m/s
+    assert result["on_surface"][0] == 1
+    landed = [e for e in result.events if e["mode"] == "contact" and e["value"] == 1]
+    assert landed and landed[0]["t"] == 0.0, result.events  # landed by the initialisation
+    assert not [e for e in result.events if e["t"] > 0], result.events
 
 
 @pytest.mark.parametrize("tip", [{"value": 15}, HEAVE], ids=["still", "heaving"])
@@ -433,22 +461,15 @@ def fine_lift():
     return result
 
 
-def _value_at_event(t, y, t_event, before_only=False):
+def _value_at_event(t, y, t_event):
     """(y interpolated at t_event, tolerance): linear interpolation between the grid points around
-    the event, tolerance 2 (EVENT_TOLERANCE |y'| + max|y''| dt^2 / 8) with y', y'' from differences."""
+    the event; tolerance 2 (EVENT_TOLERANCE |y'| + max|y''| dt^2 / 8), y' and y'' from differences
+    (the event is located to EVENT_TOLERANCE; linear interpolation errs by at most |y''| dt^2 / 8)."""
     k = int(np.searchsorted(t, t_event))
     dt = t[1] - t[0]
-    if before_only:  # y jumps at the event: extrapolate from the two points before it
-        value = y[k - 1] + (y[k - 1] - y[k - 2]) / dt * (t_event - t[k - 1])
-        window = y[k - 6:k]
-        curvature_factor = 0.5 * (2 * dt) ** 2
-    else:
-        value = float(np.interp(t_event, t, y))
-        window = y[k - 3:k + 3]
-        curvature_factor = dt ** 2 / 8
-    rate = abs(y[k] - y[k - 1]) / dt if not before_only else abs(y[k - 1] - y[k - 2]) / dt
-    curvature = np.abs(np.diff(window, 2)).max() / dt ** 2
-    return value, 2 * (EVENT_TOLERANCE * rate + curvature * curvature_factor) + 1e-12
+    rate = abs(y[k] - y[k - 1]) / dt
+    curvature = np.abs(np.diff(y[k - 3:k + 3], 2)).max() / dt ** 2
+    return float(np.interp(t_event, t, y)), 2 * (EVENT_TOLERANCE * rate + curvature * dt ** 2 / 8) + 1e-12
 
 
 def test_cable_becomes_taut_where_the_elongation_is_zero(fine_lift):
@@ -472,7 +493,8 @@ def test_cable_goes_slack_where_the_tension_is_zero(fine_lift):
     tension = ref.CABLE_E * ref.CABLE_AREA / r["cable_length"] * r["cable_elongation"] + damping * rate
     taut = r["cable_taut"] == 1
     assert np.allclose(r["hook_force"][taut], np.maximum(tension[taut], 0), rtol=1e-9, atol=1e-6)
-    events = [e for e in r.events if e["event"].startswith("cable goes slack") and e["t"] > 0]
+    # after the lowering from 37 s (the landing at about 47 s, then the winch still paying out)
+    events = [e for e in r.events if e["event"].startswith("cable goes slack") and e["t"] > 37]
     assert len(events) == 1 and events[0]["t"] > 45, r.events
     value, tolerance = _value_at_event(r.t, tension, events[0]["t"])
     assert abs(value) <= tolerance, (value, tolerance)
@@ -533,7 +555,9 @@ def test_geometry_file_without_a_table_is_refused(tmp_path):
 
 def test_motion_table_with_a_value_and_an_amplitude_is_not_silently_constant():
     """--set boom_tip.amplitude=0.6 on a scenario whose [boom_tip] is `value = 15` (7.5-1): the
-    motion must either heave or be refused naming the key; a silently still boom tip is wrong."""
+    motion must either heave or be refused naming the key; a silently still boom tip is wrong.
+    Fails (at the time of writing): scenario._harmonic reads a table with 'value' as a constant
+    and ignores every other key, so the amplitude and frequency are dropped without a word."""
     try:
         scenario = load_scenario("thesis-7.5-1", {"boom_tip.amplitude": 0.6, "boom_tip.frequency": 0.6})
     except InputError as error:

@@ -91,7 +91,7 @@ def test_step_api_matches_the_compiled_run(hydraulic_model, hydraulic_scenario):
         out = stepper.step(stepper.x, stepper.u, 0.01)
     assert out is stepper.x
     x = x0.copy()
-    program = np.array([hydraulic_model.nu] + [v for value in u for v in (0.0, value)])  # constants
+    program = np.array([hydraulic_model.nu, 0] + [v for value in u for v in (0.0, value)])  # constants, no sea
     status, done = hydraulic_model.run(x, np.zeros_like(x), sim.p, sim.mode, program, None, 100, 0.0, 0.01, 1,
                                        1 << 62, 0, np.zeros((1, hydraulic_model.ny)), np.zeros(hydraulic_model.nz))
     assert (status, done) == (0, 100)
