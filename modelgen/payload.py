@@ -106,7 +106,7 @@ def add_payload(b: HybridModelBuilder, couplings, description: dict) -> None:
     # (4.67)-(4.72): the static equilibrium, in air or fully submerged
     in_air = z_b - length - geometry.height > z_w
     submerged_volume = ca.if_else(in_air, 0, geometry.volume)
-    cable_in_water = ca.if_else(in_air, 0, 0.5 * length)
+    cable_in_water = ca.if_else(in_air, 0, ca.fmin(ca.fmax(0, z_w - z), 0.5 * length))  # (4.36) at z
     z0 = (1 / cable.stiffness(length) * (water.density * (submerged_volume + cable.area * cable_in_water)
                                               - mass - half_cable) * gravity + z_b - length)   # (4.69)
     b.initial(z, ca.if_else(contact == 1, z_d + geometry.height, z0), static=True)          # (4.73)

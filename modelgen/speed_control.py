@@ -8,8 +8,9 @@ Maths contract (thesis Ch. 6 and 5.8, corrections in docs/model.md):
       k_HC = 0 is the thesis's HC (boom tip velocity feed-forward only, which lets the load
       creep, 7.7); k_HC > 0 adds the position feedback the thesis proposes (7.7, 8): z_e = z_b - L_c
       is the load height the geometry gives, z_t its target, which follows the operator's line
-      speed r n Speed_d and, while HC is off, tracks z_e (so that switching HC on is bumpless):
-      z_t' = r n Speed_d + (1 - e_HC) k_track (z_e - z_t)
+      speed r n Speed_d and, while HC is off, tracks z_e (so that switching HC on is bumpless);
+      while CT acts the feedback is off and z_t follows z_e closely (CT sets the height, not HC):
+      z_t' = r n Speed_d + ((1 - e_HC) k_track + e_CT k_CT,track) (z_e - z_t),  k_CT,track = 2 1/s
     CT_d = e_CT i(Speed_d) clip(K_CT (F_d - F_meas), +-w_CT),  K_CT = k_CT / (n r E A_c / L_c)
                                                                                   (6.7), (6.16)
     w_CT: the haul-in speed limit of constant tension (not in the thesis: without it CT pulls the
@@ -32,7 +33,8 @@ import casadi as ca
 def speed_reference(speed_cmd, hc_enable, ct_enable, boom_tip_vz, radius, gear, tension_target,
                     tension_measured, stiffness, ct_gain, ct_speed_limit, rated_speed, position_gain=0,
                     position_error=0):
-    hc = hc_enable * (-(boom_tip_vz - position_gain * position_error) / (radius * gear))
+    feedback = (1 - ct_enable) * position_gain * position_error
+    hc = hc_enable * (-(boom_tip_vz - feedback) / (radius * gear))
     interlock = ca.fmax(0, 1 - ca.fabs(speed_cmd) / (0.01 * rated_speed))
     ct_raw = ct_gain / (gear * radius * stiffness) * (tension_target - tension_measured)
     ct = ct_enable * interlock * ca.fmin(ca.fmax(ct_raw, -ct_speed_limit), ct_speed_limit)
@@ -53,6 +55,10 @@ def pi_controller(speed, reference, integrator, inertia, damping, natural_freque
     return command, torque, k_i * (reference - speed) - antiwindup * (command - torque)
 
 
-def target_rate(speed_cmd, hc_enable, radius, gear, estimate, target, tracking_gain):
+CT_TRACKING = 2.0  # [1/s] the target's tracking of the load height while CT acts
+
+
+def target_rate(speed_cmd, hc_enable, ct_enable, radius, gear, estimate, target, tracking_gain):
     """z_t' [m/s] of the position-feedback HC's target height."""
-    return radius * gear * speed_cmd + (1 - hc_enable) * tracking_gain * (estimate - target)
+    gain = (1 - hc_enable) * tracking_gain + ct_enable * CT_TRACKING
+    return radius * gear * speed_cmd + gain * (estimate - target)

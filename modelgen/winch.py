@@ -94,7 +94,7 @@ def add_winch(b: HybridModelBuilder, couplings) -> None:
                                         b.param("speed_control.ct_gain", "1"),
                                         b.param("speed_control.ct_speed_limit", "rad/s"), rated_speed,
                                         b.param("speed_control.hc_position_gain", "1/s"), hc_target - estimate)
-    b.derivative(hc_target, target_rate(speed_cmd, hc_enable, layer_radius, gear, estimate, hc_target,
+    b.derivative(hc_target, target_rate(speed_cmd, hc_enable, ct_enable, layer_radius, gear, estimate, hc_target,
                                         b.param("speed_control.hc_target_tracking", "1/s")))
     b.initial(hc_target, estimate)
     command, torque, integrator_rate = pi_controller(

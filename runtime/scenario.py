@@ -218,6 +218,11 @@ def _schedule(key: str, entry, dimension: str, si_unit: str) -> Schedule:
 def _harmonic(key: str, entry, dimension: str, si_unit: str) -> Harmonic:
     """A constant ({value, unit} or a number) or offset + amplitude sin(frequency t + phase)."""
     if not isinstance(entry, dict) or "value" in entry:
+        if isinstance(entry, dict) and set(entry) - {"value", "unit"}:
+            extra = sorted(set(entry) - {"value", "unit"})[0]
+            raise InputError(f"{key}.{extra}", entry[extra], "either value (a constant) or offset, amplitude, "
+                                                              "frequency | period, phase (a sinusoid), not both",
+                             what="key")
         return Harmonic(_quantity(key, entry, dimension, si_unit))
     unknown = set(entry) - {"offset", "amplitude", "frequency", "period", "phase", "unit"}
     if unknown:

@@ -18,7 +18,8 @@ Contract: evaluate_check(check, result, context) -> {"name", "expected", "measur
                       (range_unit); with `below_case`, it must be below that case's value
       monotonic       `channel` never increases (or decreases) by more than `tolerance` after `start`
       relative_to_case  statistic of `channel` over a window, compared (op) with factor x the
-                      same statistic in another case's run (or this one's), over compare_start/end
+                      same statistic in another case's run (or this one's), over compare_start/end,
+                      of compare_channel
     informative = true: reported beside the thesis's number but not counted as pass or fail
     (used where our model is more correct than the thesis and the difference is explained).
 """
@@ -150,7 +151,8 @@ def evaluate_check(check: dict, result: Result, context: dict) -> dict:
             raise InputError("checks.case", check["case"], "a case run in the same validation")
         statistic = STATISTICS[check.get("statistic", "ptp")]
         mine = float(statistic(_window(result, check["channel"], check.get("start"), check.get("end"))))
-        theirs = float(statistic(_window(other, check["channel"], check.get("compare_start", check.get("start")),
+        theirs = float(statistic(_window(other, check.get("compare_channel", check["channel"]),
+                                         check.get("compare_start", check.get("start")),
                                          check.get("compare_end", check.get("end")))))
         measured = mine / theirs if theirs else math.inf
         unit = f"x {check['case']}"

@@ -9,13 +9,13 @@
 #define NY 88
 #define NZ 20
 #define NR 3
-#define ODE_SZ_W 149
+#define ODE_SZ_W 150
 #define ODE_SZ_IW 0
 #define OUT_SZ_W 258
 #define OUT_SZ_IW 0
 #define GUARDS_SZ_W 73
 #define GUARDS_SZ_IW 0
-#define INIT_SZ_W 77
+#define INIT_SZ_W 79
 #define INIT_SZ_IW 0
 #define JAC_SZ_W 418
 #define JAC_SZ_IW 0

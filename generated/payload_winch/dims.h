@@ -15,7 +15,7 @@
 #define OUT_SZ_IW 0
 #define GUARDS_SZ_W 55
 #define GUARDS_SZ_IW 0
-#define INIT_SZ_W 25
+#define INIT_SZ_W 27
 #define INIT_SZ_IW 0
 #define JAC_SZ_W 152
 #define JAC_SZ_IW 0

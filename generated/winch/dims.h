@@ -17,7 +17,7 @@
 #define GUARDS_SZ_IW 0
 #define INIT_SZ_W 13
 #define INIT_SZ_IW 0
-#define JAC_SZ_W 47
+#define JAC_SZ_W 48
 #define JAC_SZ_IW 0
 #define RESET_SZ_W 7
 #define RESET_SZ_IW 0
