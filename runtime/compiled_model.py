@@ -90,6 +90,10 @@ class CompiledModel:
         self._step.restype = ctypes.c_int
         self._steps_done = np.zeros(1, dtype=np.int64)
         self.rules = self._rules()
+        self._inputs = self.lib.cranesim_inputs
+        self._inputs.argtypes = [_P, ctypes.c_double, ctypes.c_int, _P, _P]
+        self._inputs.restype = None
+        self._empty_row = np.zeros(max(self.nu, 1))
         self._empty = np.zeros(1)
 
     def _rules(self) -> np.ndarray:
@@ -139,11 +143,8 @@ class CompiledModel:
     def program_inputs(self, program, t: float, left: bool, table_row=None) -> np.ndarray:
         """The inputs the driver computes from an input program at time t (for tests and checks)."""
         u = np.zeros(max(self.nu, 1))
-        row = np.zeros(max(self.nu, 1)) if table_row is None else np.ascontiguousarray(table_row, dtype=float)
-        fn = self.lib.cranesim_inputs
-        fn.argtypes = [_P, ctypes.c_double, ctypes.c_int, _P, _P]
-        fn.restype = None
-        fn(_address(program), t, int(left), _address(row), _address(u))
+        row = self._empty_row if table_row is None else np.ascontiguousarray(table_row, dtype=float)
+        self._inputs(_address(program), t, int(left), _address(row), _address(u))
         return u[:self.nu]
 
     def stepper(self, p, m=None, method: str = "rk4") -> "Stepper":

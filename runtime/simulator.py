@@ -160,7 +160,21 @@ class Simulator:
         return np.array(header + [v for entry in entries for v in entry])
 
     def inputs(self, times: np.ndarray, left_end: bool = False) -> np.ndarray:
-        """Input table (len(times), nu); with left_end the last row takes left limits of jumps."""
+        """Inputs (len(times), nu) as the driver computes them from the input program (so that
+        event handling sees exactly what the compiled steps saw); with left_end the last row
+        takes the left limits of jumps."""
+        times = np.atleast_1d(np.asarray(times, dtype=float))
+        table = self._vessel_table(times) if self.tabulated else None
+        out = np.empty((len(times), self.model.nu))
+        last = len(times) - 1
+        for i, t in enumerate(times):
+            out[i] = self.model.program_inputs(self.program, float(t), left_end and i == last,
+                                               None if table is None else table[i])
+        return out
+
+    def signal_inputs(self, times: np.ndarray, left_end: bool = False) -> np.ndarray:
+        """The same inputs evaluated in numpy from the scenario's signals: the twin of the driver's
+        input program, against which the tests check it."""
         table = np.empty((len(times), self.model.nu))
         for column, signal in self._own:
             if not signal.changes:
@@ -269,7 +283,7 @@ class Simulator:
         """(status, x_end, z_end) of one compiled step of size h from (t_a, x)."""
         x_end, x_prev = x.copy(), np.empty_like(x)
         z_end = np.zeros(max(self.model.nz, 1))
-        table = self.inputs(self._stage_times(t_a, h, 1), left_end=True) if self.tabulated else None
+        table = self._vessel_table(self._stage_times(t_a, h, 1)) if self.tabulated else None
         started = time.perf_counter()
         status, _ = self.model.run(x_end, x_prev, self.p, self.mode, self.program, table, 1, t_a, h, self.method,
                                    1 << 62, 0, self._y_scratch, z_end)
@@ -373,110 +387,131 @@ class Simulator:
                                   f"last were {', '.join(sorted({e['event'] for e in recent[-5:]}))}")
 
     # the run -----------------------------------------------------------------------------------
-    def run(self, progress=None) -> Result:
-        started = time.perf_counter()
-        model, dt = self.model, self.dt
+    def start(self) -> None:
+        """Initial state and modes at t_start, its outputs recorded; then advance_to() the steps."""
+        self._started = time.perf_counter()
+        model = self.model
         n_out = self.n_steps // self.out_every + 1
-        t_out = self.t_start + dt * self.out_every * np.arange(n_out)
-        y_out = np.full((n_out, model.ny), np.nan)
+        self._t_out = self.t_start + self.dt * self.out_every * np.arange(n_out)
+        self._y_out = np.full((n_out, model.ny), np.nan)
         self._y_scratch = np.zeros((MAX_CHUNK_STEPS // self.out_every + 2, model.ny))
-        z_now = np.zeros(max(model.nz, 1))
-        x_prev = np.zeros(model.nx)
-        recorded = 0
-        x = self.initial_state()
+        self._z_now = np.zeros(max(model.nz, 1))
+        self._x_prev = np.zeros(model.nx)
+        self._recorded = 0
+        self.k = 0
+        self.x = self.initial_state()
+        self._guarded(self._settle_start)
 
-        def record(k_done, x_state):
-            nonlocal recorded
-            if k_done % self.out_every == 0:
-                t = self.t_start + k_done * dt
-                y_out[k_done // self.out_every] = model.eval("out", x_state, self.inputs(np.array([t]), True)[0],
-                                                             self.p, self.mode)
-                recorded = k_done // self.out_every + 1
+    def _settle_start(self) -> None:
+        self._initialising = True
+        for _ in range(5):  # modes and initial state decide each other (slack, landed, brake)
+            changed, self.x = self._event_iteration(self.t_start, self.x)
+            if not changed:
+                break
+            self.x = self.initial_state(self.x)
+        self._initialising = False
+        self._check_initial_state(self.x)
+        self._record(0, self.x)
 
-        def result(status="completed", message=""):
-            wall = time.perf_counter() - started
-            steps = self.n_steps if status == "completed" else k
-            reached = (self.n_steps * dt if status == "completed" else
-                       (self._t_stop - self.t_start) if self._t_stop is not None else k * dt)
-            stats = {"wall_s": wall, "compiled_s": self._compiled_s, "python_s": wall - self._compiled_s,
-                     "steps": steps, "partial_steps": self._partial_steps,
-                     "rhs_evals": (steps + self._partial_steps) * self.stages, "dt": dt,
-                     "integrator": self.integrator, "events": len(self.events),
-                     "simulated_s": reached}
-            stats["rtf"] = stats["simulated_s"] / wall if wall > 0 else float("inf")
-            return Result(t_out[:recorded], y_out[:recorded], list(model.output_names), dict(model.output_units),
-                          list(self.events), stats, status, message)
+    @property
+    def t(self) -> float:
+        return self.t_start + self.k * self.dt
 
-        k = 0
+    def _record(self, k_done: int, x_state) -> None:
+        if k_done % self.out_every == 0:
+            t = self.t_start + k_done * self.dt
+            self._y_out[k_done // self.out_every] = self.model.eval(
+                "out", x_state, self.inputs(np.array([t]), True)[0], self.p, self.mode)
+            self._recorded = k_done // self.out_every + 1
+
+    def result(self, status: str = "completed", message: str = "") -> Result:
+        wall = time.perf_counter() - self._started
+        k, dt = self.k, self.dt
+        reached = (self._t_stop - self.t_start) if self._t_stop is not None else k * dt
+        stats = {"wall_s": wall, "compiled_s": self._compiled_s, "python_s": wall - self._compiled_s,
+                 "steps": k, "partial_steps": self._partial_steps,
+                 "rhs_evals": (k + self._partial_steps) * self.stages, "dt": dt,
+                 "integrator": self.integrator, "events": len(self.events), "simulated_s": reached}
+        stats["rtf"] = stats["simulated_s"] / wall if wall > 0 else float("inf")
+        recorded = self._recorded
+        return Result(self._t_out[:recorded], self._y_out[:recorded], list(self.model.output_names),
+                      dict(self.model.output_units), list(self.events), stats, status, message)
+
+    def run(self, progress=None) -> Result:
+        self.start()
+        self.advance_to(self.n_steps, progress)
+        return self.result()
+
+    def _guarded(self, action) -> None:
+        """Run action; a divergence or a termination raises SimulationError with the results so far."""
         try:
-            self._initialising = True
-            for _ in range(5):  # modes and initial state decide each other (slack, landed, brake)
-                changed, x = self._event_iteration(self.t_start, x)
-                if not changed:
-                    break
-                x = self.initial_state(x)
-            self._initialising = False
-            self._check_initial_state(x)
-            record(0, x)
-            while k < self.n_steps:
-                if k in self._break_steps:  # a scheduled jump inside this step: split it there
-                    t_a = self.t_start + k * dt
-                    for t_break in self._break_steps[k] + [self.t_start + (k + 1) * dt]:
-                        if t_break > t_a + EVENT_TOLERANCE:
-                            status, x = self._advance_interval(x, t_a, t_break)
-                            if status == RUN_NONFINITE:
-                                self._bad = x
-                                raise FloatingPointError
-                            t_a = t_break
-                        _, x = self._event_iteration(t_a, x)
-                    k += 1
-                    record(k, x)
-                    continue
-                later = [b for b in self._break_steps if b > k]
-                k_stop = min([self.n_steps, k + MAX_CHUNK_STEPS] + later)
-                n = k_stop - k
-                t_chunk = self.t_start + k * dt
-                table = self._vessel_table(self._stage_times(t_chunk, dt, n)) if self.tabulated else None
-                chunk_started = time.perf_counter()
-                status, done = model.run(x, x_prev, self.p, self.mode, self.program, table, n, t_chunk, dt,
-                                         self.method, self.out_every, k, self._y_scratch, z_now)
-                self._compiled_s += time.perf_counter() - chunk_started
-                first = -(-(k + 1) // self.out_every) * self.out_every  # first output step index
-                last = k + done - (1 if status == RUN_NONFINITE else 0)  # no output for a failed step
-                n_rec = max(0, last // self.out_every - (first // self.out_every) + 1) if first <= last else 0
-                if n_rec:
-                    row0 = first // self.out_every
-                    y_out[row0:row0 + n_rec] = self._y_scratch[:n_rec]
-                    recorded = row0 + n_rec
-                if status == RUN_NONFINITE:
-                    k += done - 1
-                    self._bad = x.copy()
-                    x = x_prev
-                    raise FloatingPointError
-                if status == RUN_GUARD:
-                    k_cross = k + done - 1
-                    status, x_new = self._advance_interval(x_prev, self.t_start + k_cross * dt,
-                                                           self.t_start + (k_cross + 1) * dt)
-                    if status == RUN_NONFINITE:
-                        k = k_cross
-                        self._bad = x_new
-                        x = x_prev
-                        raise FloatingPointError
-                    k = k_cross + 1
-                    x = x_new
-                    record(k, x)  # the step was redone through its events: replace the driver's output
-                    continue
-                k = k_stop
-                if progress:
-                    progress(self.t_start + k * dt, self.t_start + self.n_steps * dt)
+            action()
         except FloatingPointError:
-            bad = [name for name, value in zip(model.state_names, self._bad) if not np.isfinite(value)]
-            message = (f"the state stopped being finite after t = {self.t_start + k * dt:.4f} s "
+            bad = [name for name, value in zip(self.model.state_names, self._bad) if not np.isfinite(value)]
+            message = (f"the state stopped being finite after t = {self.t:.4f} s "
                        f"(last finite state kept; non-finite next: {', '.join(bad) or 'see outputs'}): "
                        f"try a smaller dt or check the parameters")
-            raise SimulationError(message, result("diverged", message)) from None
+            raise SimulationError(message, self.result("diverged", message)) from None
         except SimulationError as error:
             if error.result is None:
-                raise SimulationError(str(error), result("stopped", str(error))) from None
+                raise SimulationError(str(error), self.result("stopped", str(error))) from None
             raise
-        return result()
+
+    def advance_to(self, k_target: int, progress=None) -> None:
+        """Advance the grid index from self.k to k_target (at most n_steps), events handled."""
+        self._guarded(lambda: self._advance(min(k_target, self.n_steps), progress))
+
+    def _advance(self, k_target: int, progress) -> None:
+        model, dt = self.model, self.dt
+        x_prev, z_now = self._x_prev, self._z_now
+        while self.k < k_target:
+            k, x = self.k, self.x
+            if k in self._break_steps:  # a scheduled jump inside this step: split it there
+                t_a = self.t_start + k * dt
+                for t_break in self._break_steps[k] + [self.t_start + (k + 1) * dt]:
+                    if t_break > t_a + EVENT_TOLERANCE:
+                        status, x = self._advance_interval(x, t_a, t_break)
+                        if status == RUN_NONFINITE:
+                            self._bad = x
+                            raise FloatingPointError
+                        t_a = t_break
+                    _, x = self._event_iteration(t_a, x)
+                self.k, self.x = k + 1, x
+                self._record(self.k, x)
+                continue
+            later = [b for b in self._break_steps if b > k]
+            k_stop = min([k_target, k + MAX_CHUNK_STEPS] + later)
+            n = k_stop - k
+            t_chunk = self.t_start + k * dt
+            table = self._vessel_table(self._stage_times(t_chunk, dt, n)) if self.tabulated else None
+            chunk_started = time.perf_counter()
+            status, done = model.run(x, x_prev, self.p, self.mode, self.program, table, n, t_chunk, dt,
+                                     self.method, self.out_every, k, self._y_scratch, z_now)
+            self._compiled_s += time.perf_counter() - chunk_started
+            first = -(-(k + 1) // self.out_every) * self.out_every  # first output step index
+            last = k + done - (1 if status == RUN_NONFINITE else 0)  # no output for a failed step
+            n_rec = max(0, last // self.out_every - (first // self.out_every) + 1) if first <= last else 0
+            if n_rec:
+                row0 = first // self.out_every
+                self._y_out[row0:row0 + n_rec] = self._y_scratch[:n_rec]
+                self._recorded = row0 + n_rec
+            if status == RUN_NONFINITE:
+                self.k = k + done - 1
+                self._bad = x.copy()
+                self.x = x_prev.copy()
+                raise FloatingPointError
+            if status == RUN_GUARD:
+                k_cross = k + done - 1
+                status, x_new = self._advance_interval(x_prev, self.t_start + k_cross * dt,
+                                                       self.t_start + (k_cross + 1) * dt)
+                if status == RUN_NONFINITE:
+                    self.k = k_cross
+                    self._bad = x_new
+                    self.x = x_prev.copy()
+                    raise FloatingPointError
+                self.k, self.x = k_cross + 1, x_new
+                self._record(self.k, x_new)  # the step was redone through its events: replace the driver's output
+                continue
+            self.k = k_stop
+            if progress:
+                progress(self.t, self.t_start + self.n_steps * dt)

@@ -133,6 +133,6 @@ def test_compiled_input_program_equals_the_python_signals(name):
                             [b for s in sim.signals.values() for b in s.breakpoints()]])
     for t in times:
         for left in (False, True):
-            python = sim.inputs(np.array([t]), left_end=left)[0]
-            compiled = model.program_inputs(sim.program, t, left, python)
+            python = sim.signal_inputs(np.array([t]), left_end=left)[0]
+            compiled = sim.inputs(np.array([t]), left_end=left)[0]
             assert np.allclose(compiled, python, rtol=1e-13, atol=1e-13), (t, left)

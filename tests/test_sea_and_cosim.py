@@ -1,0 +1,110 @@
+"""Waves, RAO vessel motion and co-simulation (issue: the complete simulator in irregular seas)."""
+import math
+
+import numpy as np
+import pytest
+
+from cranesim.runtime.cosim import CoSimulation
+from cranesim.runtime.errors import InputError
+from cranesim.runtime.scenario import load_scenario
+from cranesim.runtime.sea_state import MotionRAO, SeaState, jonswap, regular_wave
+from cranesim.runtime.vessel_motion import CHANNELS
+
+
+def test_jonswap_significant_height_and_spectrum_shape():
+    waves = jonswap(2.0, 0.6, 3.3, math.pi, seed=11, components=200)
+    assert waves.significant_height() == pytest.approx(2.0, rel=1e-12)
+    # the realised record: 4 sqrt(variance) over three hours of the elevation itself
+    sea = SeaState(waves)
+    t = np.arange(0.0, 10800.0, 0.25)
+    elevation = sea.evaluate(sea.point_coefficients(0.0, 0.0), t)[0]
+    assert 4 * elevation.std() == pytest.approx(2.0, rel=0.05)
+    # energy peaks near w_p
+    peak = waves.omega[np.argmax(waves.amplitude)]
+    assert peak == pytest.approx(0.6, abs=0.06)
+
+
+def test_same_seed_same_sea_and_same_run(simulate):
+    a, b = jonswap(2.0, 0.6, seed=5), jonswap(2.0, 0.6, seed=5)
+    assert np.array_equal(a.phase, b.phase) and np.array_equal(a.omega, b.omega)
+    assert not np.array_equal(a.phase, jonswap(2.0, 0.6, seed=6).phase)
+    overrides = {"simulation.duration": 20}
+    first, second = simulate("thesis-7.7-1", overrides), simulate("thesis-7.7-1", overrides)
+    assert np.array_equal(first.y, second.y)
+    other = simulate("thesis-7.7-1", {**overrides, "waves.seed": 8})
+    assert not np.array_equal(first["z_boom_tip"], other["z_boom_tip"])
+
+
+@pytest.mark.parametrize("dof, channel, sign", [(2, "down", 1), (3, "roll", 1), (4, "pitch", 1)])
+def test_rao_motion_matches_amplitude_and_phase_for_one_regular_wave(dof, channel, sign):
+    rao = MotionRAO.load("mss_supply")
+    f, h = 12, 18  # a table frequency and heading (180 deg, head sea): no interpolation
+    omega, heading = rao.freqs[f], rao.headings[h]
+    amplitude, eps = 1.5, 0.4
+    sea = SeaState(regular_wave(amplitude, omega, eps, heading), rao)
+    t = np.linspace(0, 4 * math.pi / omega, 401)
+    motion = sea.vessel_channels(t)[:, CHANNELS.index(channel)]
+    expected = amplitude * abs(rao.response[dof, f, h]) * np.cos(omega * t + eps + np.angle(rao.response[dof, f, h]))
+    scale = max(np.abs(expected).max(), 1e-9)
+    assert np.abs(motion - sign * expected).max() / scale < 1e-9
+
+
+def test_rao_velocities_and_accelerations_are_consistent():
+    rao = MotionRAO.load("mss_supply")
+    sea = SeaState(jonswap(2.0, 0.6, 3.3, math.pi, seed=3, components=40), rao)
+    t, h = np.array([10.0, 50.0]), 1e-4
+    channels = sea.vessel_channels(np.concatenate([t - h, t, t + h]))
+    n = len(t)
+    heave = CHANNELS.index("down")
+    heave_rate = (channels[2 * n:, heave] - channels[:n, heave]) / (2 * h)
+    # v^b of a small-angle vessel is close to the n-frame rate; the exact relation is R^T p'
+    assert np.allclose(heave_rate, channels[n:2 * n, CHANNELS.index("heave_vel")], atol=0.02 * np.abs(heave_rate).max())
+
+
+def test_bad_sea_and_vessel_inputs(tmp_path):
+    with pytest.raises(InputError, match="vessel.rao"):
+        load_scenario("thesis-7.7-1", {"vessel.rao": "no_such_vessel"})
+    with pytest.raises(InputError, match="waves.hs"):
+        load_scenario("thesis-7.7-1", {"waves.hs": 0})
+    with pytest.raises(InputError, match="waves.hs"):
+        load_scenario("thesis-7.7-1", {"waves.hs": -2})
+    half = tmp_path / "half.npz"
+    rao = MotionRAO.load("mss_supply")
+    np.savez(half, freqs_rad_s=rao.freqs, headings_rad=rao.headings[:19], amp=np.abs(rao.response[:, :, :19]),
+             phase_rad=np.angle(rao.response[:, :, :19]))
+    with pytest.raises(InputError, match="waves.heading"):
+        load_scenario("thesis-7.7-1", {"vessel.rao": str(half), "waves.heading": 270})
+    broken = tmp_path / "broken.npz"
+    np.savez(broken, freqs_rad_s=rao.freqs)
+    with pytest.raises(InputError, match="vessel.rao"):
+        load_scenario("thesis-7.7-1", {"vessel.rao": str(broken)})
+    with pytest.raises(InputError, match="deck.point_b"):
+        load_scenario("thesis-7.7-1", {"deck.on_vessel": 1, "deck.point_b": [-60, 0, -3]})
+
+
+def test_cosimulation_follows_a_vessel_motion_supplied_step_by_step():
+    """A user's loop feeding roll motion matches the same motion prescribed in the scenario."""
+    amplitude, omega = math.radians(2.0), 0.6
+    prescribed = load_scenario("thesis-7.8", {"simulation.duration": 10, "vessel.roll": {
+        "amplitude": 2.0, "unit": "deg", "frequency": omega}})
+    from cranesim.runtime.compiled_model import load_model
+    from cranesim.runtime.simulator import Simulator
+
+    reference = Simulator(load_model(prescribed.description), prescribed).run()
+    cosim = CoSimulation(load_scenario("thesis-7.8", {"simulation.duration": 10}))
+    step = cosim.simulator.dt
+    outputs = []
+    for n in range(1, 1001):
+        t_mid = (n - 0.5) * step  # hold the motion at the interval's midpoint
+        out = cosim.advance(n * step, {"roll": amplitude * math.sin(omega * t_mid),
+                                       "roll_rate": amplitude * omega * math.cos(omega * t_mid),
+                                       "roll_acc": -amplitude * omega ** 2 * math.sin(omega * t_mid)})
+        outputs.append(out)
+    assert cosim.t == pytest.approx(10.0)
+    final = outputs[-1]
+    for name in ("q2", "boom_force", "base_force_z", "base_moment_x"):
+        expected = reference[name][-1]
+        assert final[name] == pytest.approx(expected, rel=2e-3, abs=1e-3 * (abs(expected) + 1))
+    assert abs(final["base_moment_x"]) > 1e3  # the roll really reached the crane
+    with pytest.raises(InputError, match="vessel"):
+        cosim.advance(10.0, {"rol": 0.0})
