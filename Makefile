@@ -4,9 +4,9 @@
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
-MAIN_SCENARIO := thesis-7.3-1
+MAIN_SCENARIO := thesis-7.8
 
-.PHONY: run test generate check-generated validate bench clean
+.PHONY: run test generate check-generated validate bench accuracy clean
 
 $(BIN)/cranesim: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -30,7 +30,10 @@ validate: generate
 	$(BIN)/cranesim validate --json results/validation/validation.json
 
 bench: generate
-	$(BIN)/cranesim bench thesis-7.3-1 --dt 0.01 --json results/bench-thesis-7.3-1.json
+	$(BIN)/cranesim bench thesis-7.8 --dt 0.01 --json results/bench-thesis-7.8.json
+
+accuracy: generate
+	$(BIN)/cranesim accuracy thesis-7.8 --out results/accuracy.md --json results/accuracy.json
 
 clean:
 	rm -rf results generated/*/lib*.so

@@ -107,6 +107,7 @@ def render_model(description: dict) -> tuple[dict[str, str], dict]:
         "toolchain": tools,
         "sizes": sizes,
         "jacobian_nnz": functions["jac"].sparsity_out(0).nnz(),
+        "jacobian_sparsity": dict(zip(("rows", "cols"), functions["jac"].sparsity_out(0).get_triplet())),
         "c_sha256": {name: hashlib.sha256(text.encode()).hexdigest() for name, text in files.items()},
         "states": [asdict(c) for c in builder.states],
         "inputs": [asdict(c) for c in builder.inputs],

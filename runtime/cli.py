@@ -122,6 +122,21 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_accuracy(args) -> int:
+    from .accuracy import convergence, markdown, scipy_comparison
+
+    rows = convergence(args.scenario)
+    compared = scipy_comparison(args.scenario)
+    table = markdown(rows, compared)
+    print(table)
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(table)
+    if args.json:
+        Path(args.json).write_text(json.dumps({"convergence": rows, "scipy": compared}, indent=1) + "\n")
+    return 0
+
+
 def cmd_generate(args) -> int:
     from .scenario import load_scenario, shipped_scenarios
     from .compiled_model import generated_root
@@ -194,6 +209,11 @@ def build_parser() -> argparse.ArgumentParser:
     ben.add_argument("--repeat", type=int, default=7)
     ben.add_argument("--json", help="write the figures as JSON")
     ben.set_defaults(func=cmd_bench)
+    acc = sub.add_parser("accuracy", help="step-size robustness, convergence, and scipy's solve_ivp on the same RHS")
+    acc.add_argument("scenario", nargs="?", default="thesis-7.8")
+    acc.add_argument("--out", help="write the markdown tables here")
+    acc.add_argument("--json", help="write the figures as JSON")
+    acc.set_defaults(func=cmd_accuracy)
     gen = sub.add_parser("generate", help="generate and compile the models (or --check that they are current)")
     gen.add_argument("scenario", nargs="?", help="only the model of this scenario")
     gen.add_argument("--check", action="store_true", help="report stale generated code, change nothing")

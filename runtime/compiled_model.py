@@ -68,6 +68,8 @@ class CompiledModel:
             raise ModelError(f"{lib_path.name} has sizes {list(dims)}, model.json {expected}: rebuild it")
         self.nx, self.nu, self.np, self.nm, self.ny, self.nz = expected[:6]
         self.reset_names = list(self.meta["resets"])
+        self.jacobian_rows = np.array(self.meta["jacobian_sparsity"]["rows"], dtype=int)
+        self.jacobian_cols = np.array(self.meta["jacobian_sparsity"]["cols"], dtype=int)
         self.name = self.meta["name"]
         self.state_names = [c["name"] for c in self.meta["states"]]
         self.input_names = [c["name"] for c in self.meta["inputs"]]
