@@ -16,7 +16,9 @@ Contract: load_scenario(name_or_path, overrides) -> Scenario. A scenario is a TO
     [waves]       a regular wave { amplitude, frequency | period, phase, heading [deg] } or
                   { spectrum = "jonswap", hs, peak_frequency | peak_period, gamma, heading, seed,
                   components, omega_min, omega_max }; heading relative to the vessel (180 = head
-                  sea). [vessel] rao = "mss_supply" (or an .npz) moves the vessel in these waves.
+                  sea). [vessel] rao = "mss_supply" (or an .npz) moves the vessel in these waves;
+                  [vessel] motion_file = "motion.csv" replays a recorded motion (t, surge, sway,
+                  heave [m], roll, pitch, yaw [rad]).
     [[checks]]    what the validation compares against the thesis (runtime/validation.py)
 
 overrides ("--set key=value") address any key by its dotted name: scenario keys
@@ -42,7 +44,7 @@ from .parameters import Parameters, load_parameters, read_toml
 from .signals import Harmonic, Schedule
 from .units import UNITS, parse_quantity, to_si
 from .sea_state import MotionRAO, RAOVessel, SeaState, jonswap, regular_wave
-from .vessel_motion import DOFS, HarmonicVessel
+from .vessel_motion import DOFS, HarmonicVessel, TimeSeriesVessel
 
 from cranesim.modelgen.modules import VALID_SETS  # plain data, no CasADi
 
@@ -245,7 +247,12 @@ def _harmonic(key: str, entry, dimension: str, si_unit: str) -> Harmonic:
     return Harmonic(offset, [(amplitude, omega, phase)])
 
 
-def _vessel(raw: dict) -> HarmonicVessel:
+def _vessel(raw: dict, base: Path):
+    if "motion_file" in raw:
+        if set(raw) != {"motion_file"}:
+            raise InputError("vessel", raw, "either motion_file or prescribed DOFs (or rao), not both")
+        path = Path(raw["motion_file"])
+        return TimeSeriesVessel(str(path if path.is_absolute() or path.exists() else base / path))
     dofs = {}
     for name, entry in raw.items():
         key = f"vessel.{name}"
@@ -408,7 +415,7 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
         name=str(raw.get("name", path.stem)), title=str(raw.get("title", "")), thesis=str(raw.get("thesis", "")),
         about=str(raw.get("about", "")), modules=modules, model_name=model_name, parameters=parameters,
         simulation=_simulation(raw.get("simulation", {})), initial=initial, inputs=inputs,
-        vessel=rao_vessel or _vessel(vessel_raw), motions=motions, sea=sea, checks=list(raw.get("checks", [])),
+        vessel=rao_vessel or _vessel(vessel_raw, path.parent), motions=motions, sea=sea, checks=list(raw.get("checks", [])),
         source=str(path), custom_name=custom_name)
 
 

@@ -90,6 +90,11 @@ class Simulator:
             self._break_steps.setdefault(k, []).append(b)
         self.mode = np.array([m["initial"] for m in model.meta["modes"]] or [0.0], dtype=float)
         self._sea = scenario.sea
+        span = getattr(scenario.vessel, "span", None)
+        if span is not None and (self.t_start < span[0] or self.t_start + self.n_steps * self.dt > span[1] + 1e-9):
+            raise InputError("vessel.motion_file", scenario.vessel.path,
+                             f"a record covering the run ({self.t_start:g} to {self.t_start + self.n_steps * self.dt:g} s;"
+                             f" it covers {span[0]:g} to {span[1]:g} s)")
         self._wave_columns = ([model.input_names.index(f"wave_{s}") for s in ("z", "vz", "az")]
                               if self._sea is not None and "wave_z" in model.input_names else [])
         self._rao_vessel = isinstance(scenario.vessel, RAOVessel)

@@ -75,3 +75,48 @@ class HarmonicVessel:
 
     def breakpoints(self) -> list[float]:
         return []
+
+
+class TimeSeriesVessel:
+    """Vessel motion from a recorded time series (a CSV file): t [s], then any of surge, sway,
+    heave [m] (north, east, down displacement of the b-origin) and roll, pitch, yaw [rad].
+
+    Velocities and accelerations come from a C2 cubic spline through the samples, so that the 18
+    channels are consistent; sample at least as finely as the motion's shortest period / 20.
+    """
+
+    moving = True
+
+    def __init__(self, path: str):
+        from scipy.interpolate import CubicSpline
+
+        from .errors import InputError
+
+        self.path = path
+        try:
+            data = np.genfromtxt(path, delimiter=",", names=True)
+        except (OSError, ValueError) as error:
+            raise InputError("vessel.motion_file", path, f"a readable CSV file ({error})", what="file") from None
+        names = data.dtype.names or ()
+        unknown = [n for n in names if n != "t" and n not in DOFS]
+        if "t" not in names or unknown or data.size < 4:
+            raise InputError("vessel.motion_file", path, f"a CSV with a header t, then any of {', '.join(DOFS)} "
+                                                         "(at least 4 rows)", what="file")
+        t = np.atleast_1d(data["t"])
+        if np.any(np.diff(t) <= 0) or not np.all(np.isfinite(data.view((float, len(names))))):
+            raise InputError("vessel.motion_file", path, "strictly increasing times and finite values", what="file")
+        self.span = (float(t[0]), float(t[-1]))
+        self.splines = {name: CubicSpline(t, np.atleast_1d(data[name])) for name in DOFS if name in names}
+
+    def _dof(self, name: str, t: np.ndarray, order: int) -> np.ndarray:
+        spline = self.splines.get(name)
+        return np.zeros_like(t) if spline is None else spline(t, order)
+
+    def channels(self, t: np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        stack = [np.stack([self._dof(name, t, order) for name in group], -1)
+                 for group in (DOFS[3:], DOFS[:3]) for order in range(3)]
+        return body_channels(*stack)
+
+    def breakpoints(self) -> list[float]:
+        return []

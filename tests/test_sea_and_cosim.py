@@ -108,3 +108,30 @@ def test_cosimulation_follows_a_vessel_motion_supplied_step_by_step():
     assert abs(final["base_moment_x"]) > 1e3  # the roll really reached the crane
     with pytest.raises(InputError, match="vessel"):
         cosim.advance(10.0, {"rol": 0.0})
+
+
+def test_recorded_vessel_motion_replays_like_the_prescribed_one(tmp_path):
+    """A CSV record of a harmonic roll and heave gives the same run as the harmonic itself."""
+    from cranesim.runtime.compiled_model import load_model
+    from cranesim.runtime.simulator import Simulator
+
+    t = np.arange(0.0, 12.01, 0.02)
+    roll, heave = np.radians(3.0) * np.sin(0.6 * t), 0.5 * np.sin(0.5 * t + 0.3)
+    path = tmp_path / "motion.csv"
+    np.savetxt(path, np.column_stack([t, heave, roll]), delimiter=",", header="t,heave,roll", comments="")
+    recorded = load_scenario("thesis-7.8", {"simulation.duration": 10, "vessel.motion_file": str(path)})
+    prescribed = load_scenario("thesis-7.8", {"simulation.duration": 10,
+                                              "vessel.roll": {"amplitude": 3.0, "unit": "deg", "frequency": 0.6},
+                                              "vessel.heave": {"amplitude": 0.5, "frequency": 0.5, "phase": 17.188733853924695}})
+    a = Simulator(load_model(recorded.description), recorded).run()
+    b = Simulator(load_model(prescribed.description), prescribed).run()
+    for name in ("z_boom_tip", "base_moment_x", "q2"):
+        scale = np.ptp(b[name]) + 1e-9
+        assert np.abs(a[name] - b[name]).max() / scale < 2e-3, name
+    short = load_scenario("thesis-7.8", {"simulation.duration": 20, "vessel.motion_file": str(path)})
+    with pytest.raises(InputError, match="covering the run"):
+        Simulator(load_model(short.description), short)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time,heave\n0,0\n1,1\n2,0\n3,1\n")
+    with pytest.raises(InputError, match="vessel.motion_file"):
+        load_scenario("thesis-7.8", {"vessel.motion_file": str(bad)})
