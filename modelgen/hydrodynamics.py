@@ -7,7 +7,7 @@ free surface, z_l the top of the load, H_l its height:
     z_s = max(0, z_w - z_l),  w = z_w' exp(-k_w z_s),  k_w = alpha_w / H_s             (4.8)-(4.10)
     w' = z_w'' exp(-k_w z_s) - k_w w z_s'   (z_s' = z_w' - z_l' while the top is submerged)
     Omega = Omega~(h~) V_l,  A33 = C_a(h~) rho_w V_l,  dA33/dh = C_s(h~) rho_w A_l / 2    (4.15)-(4.31)
-    f_slam = (w - z_l')^2, f_FK = w'  during entry (z_l' <= 0), else 0                  (4.11)-(4.12)
+    f_slam = (w - z_l')^2, f_FK = w'  during entry (z_l' <= 0 and h > 0), else 0        (4.11)-(4.12)
     F_d = Omega~ (B1 (w - z_l') + B2 |w - z_l'| (w - z_l')),  B2 = rho_w C_D A_l / 2      (4.14)
     F_h = dA33/dh f_slam + A33 (w' - z_l'') + rho_w Omega f_FK + rho_w g Omega + F_d       (4.7)
 
@@ -71,7 +71,7 @@ def hydrodynamic_terms(geometry: PayloadGeometry, water: WaterProperties, z_wave
     slamming_coefficient = 0.5 * table("slamming") * water.density * geometry.projected_area
     w, dw = wave_velocity(water, z_wave, vz_wave, az_wave, z_load, vz_load)
     relative = w - vz_load
-    entering = vz_load <= 0
+    entering = ca.logic_and(vz_load <= 0, rel > 0)  # moving down and wetted: in air there is no slamming
     quadratic = 0.5 * water.density * geometry.drag_coefficient * geometry.projected_area
     return {
         "submergence": rel,

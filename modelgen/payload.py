@@ -88,7 +88,8 @@ def add_payload(b: HybridModelBuilder, couplings, description: dict) -> None:
     b.guard("cable_elongation", "m", elongation, "dL_c of (4.3)")
     b.guard("cable_tension", "N", tension, "k dL + d dL': the tension if the cable were taut")
     b.guard("surface_gap", "m", gap, "height of the load's bottom above the surface")
-    b.guard("approach", "m/s", vz - vz_d, "velocity of the load relative to the surface")
+    # 1 um/s: a load that has just lifted off (relative velocity round-off) does not land again
+    b.guard("approach", "m/s", vz - vz_d + 1e-6, "velocity of the load towards the surface, less 1 um/s")
     b.guard("lift_off", "m/s^2", free_acceleration - az_d, "free acceleration minus the surface's")
     b.guard("contact_enable", "1", enabled - 0.5, "N_enable")
     b.transition("cable becomes taut", "cable", 0, 1, {"cable_elongation": 1, "cable_tension": 1})

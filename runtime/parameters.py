@@ -30,6 +30,7 @@ OPTIONAL_SECTIONS = ("payload", "cable", "hydrodynamics", "winch", "speed_contro
 GEOMETRY_TABLES = ("volume", "added_mass", "slamming")
 
 POSITIVE, NONNEGATIVE, ANY, FRACTION, OPEN_FRACTION = "> 0", ">= 0", "any", "in (0, 1]", "in (0, 1)"
+SWITCH = "0 or 1"
 
 # key -> (dimension, range, size)
 SCHEMA: dict[str, dict[str, tuple[str, str, int]]] = {
@@ -83,7 +84,7 @@ SCHEMA: dict[str, dict[str, tuple[str, str, int]]] = {
         "initial_cable_on_drum": ("length", NONNEGATIVE, 1),
     },
     "deck": {
-        "point_b": ("length", ANY, 3), "on_vessel": ("dimensionless", NONNEGATIVE, 1), "seabed_z": ("length", ANY, 1),
+        "point_b": ("length", ANY, 3), "on_vessel": ("dimensionless", SWITCH, 1), "seabed_z": ("length", ANY, 1),
     },
     "speed_control": {
         "natural_frequency": ("frequency", POSITIVE, 1), "antiwindup_gain": ("rate", NONNEGATIVE, 1),
@@ -166,11 +167,11 @@ def _section_schema(section: str, table: dict) -> dict:
 def _check_range(key: str, value, rule: str) -> None:
     values = np.atleast_1d(value)
     ok = {POSITIVE: lambda v: v > 0, NONNEGATIVE: lambda v: v >= 0, ANY: lambda v: True,
-          FRACTION: lambda v: 0 < v <= 1, OPEN_FRACTION: lambda v: 0 < v < 1}[rule]
+          FRACTION: lambda v: 0 < v <= 1, OPEN_FRACTION: lambda v: 0 < v < 1, SWITCH: lambda v: v in (0, 1)}[rule]
     for v in values:
         if not math.isfinite(v) or not ok(v):
             raise InputError(key, float(v) if values.size == 1 else list(map(float, values)),
-                             f"a finite number {rule}")
+                             "0 or 1" if rule == SWITCH else f"a finite number {rule}")
 
 
 def _convert(key: str, entry, dimension: str, rule: str, size: int):

@@ -282,6 +282,15 @@ def _sea_state(waves: dict | None, vessel_raw: dict) -> tuple[SeaState | None, R
         name = sorted(unknown)[0]
         raise InputError(f"waves.{name}", waves[name], f"keys {', '.join(sorted(WAVE_KEYS))}", what="key")
     heading = math.radians(_number("waves.heading", waves.get("heading", 180.0)))
+    regular_keys = {"amplitude", "frequency", "period", "phase", "unit"}
+    spectral_keys = {"spectrum", "hs", "peak_frequency", "peak_period", "gamma", "seed", "components", "omega_min",
+                     "omega_max"}
+    mixed = (regular_keys if "spectrum" in waves else spectral_keys) & set(waves)
+    if mixed:
+        name = sorted(mixed)[0]
+        raise InputError(f"waves.{name}", waves[name], "keys of one kind: a regular wave (amplitude, frequency | period, "
+                                                       "phase) or a spectrum (spectrum, hs, peak_frequency, ...)",
+                         what="key")
     if waves.get("spectrum") == "jonswap":
         if ("peak_frequency" in waves) == ("peak_period" in waves):
             raise InputError("waves", waves, "exactly one of peak_frequency [rad/s] and peak_period [s]")

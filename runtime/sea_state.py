@@ -10,11 +10,11 @@ Maths contract (Fossen, Handbook of Marine Craft Hydrodynamics; DNV-RP-C205 3.5)
       n components at random frequencies in equal bins of [w_min, w_max] and random phases
       (numpy default_rng(seed)), a_i = sqrt(2 S(w_i) dw), scaled so that 4 sqrt(sum a_i^2 / 2)
       is exactly H_s (this replaces the usual 1 - 0.287 ln gamma normalisation)
-    vessel (b-origin, zero speed, heading psi_0): DOF j = sum_i a_i Re(H_j(w_i, beta_i) e^{i theta_i}),
-      theta_i = w_i t + eps_i, beta_i = th_i - psi_0 (MSS: 0 following, pi head sea);
+    vessel (b-origin, zero speed, heading north): DOF j = sum_i a_i Re(H_j(w_i, beta_i) e^{i theta_i}),
+      theta_i = w_i t + eps_i, beta_i = th_i (MSS: 0 following, pi head sea);
       H_j interpolated in real and imaginary parts; rates and accelerations by i w and -w^2;
-      surge, sway, heave are taken as north, east, down displacements (small motions,
-      psi_0 = 0), roll, pitch, yaw as Euler angles (vessel_motion.body_channels).
+      surge, sway, heave are taken as north, east, down displacements (small motions, the vessel
+      heading north), roll, pitch, yaw as Euler angles (vessel_motion.body_channels).
 Every channel is thus offset + sum_i (C_i cos theta_i + S_i sin theta_i) over one shared set
 of components: the compiled driver evaluates them from an input program (no Python per step).
 """
@@ -30,6 +30,7 @@ from .errors import InputError
 from .vessel_motion import body_channels
 
 VESSEL_DIR = Path(__file__).resolve().parent / "vessels"
+MAX_COMPONENTS = 512  # driver.c MAX_SEA
 GRAVITY = 9.81
 
 
@@ -60,10 +61,17 @@ def jonswap(hs: float, peak_frequency: float, gamma: float = 3.3, direction: flo
         raise InputError("waves.peak_frequency", peak_frequency, "a peak frequency > 0 rad/s")
     if not 1 <= gamma <= 10:
         raise InputError("waves.gamma", gamma, "a peak enhancement factor in [1, 10]")
-    if not (isinstance(components, int) and 1 <= components <= 500):
+    if isinstance(components, bool) or not (isinstance(components, int) and 1 <= components <= 500):
         raise InputError("waves.components", components, "a whole number of components in [1, 500]")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InputError("waves.seed", seed, "a whole number >= 0")
     low = omega_min if omega_min is not None else 0.5 * peak_frequency
     high = omega_max if omega_max is not None else 3.0 * peak_frequency
+    for key, value in (("waves.omega_min", low), ("waves.omega_max", high)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise InputError(key, value, "a frequency > 0 rad/s")
+    if not low < high:
+        raise InputError("waves.omega_max", high, f"above omega_min = {low:g} rad/s")
     rng = np.random.default_rng(seed)
     edges = np.linspace(low, high, components + 1)
     width = edges[1] - edges[0]
@@ -87,6 +95,8 @@ class MotionRAO:
 
     @staticmethod
     def load(name_or_path: str) -> "MotionRAO":
+        if not isinstance(name_or_path, str):
+            raise InputError("vessel.rao", name_or_path, "a shipped RAO set's name or an .npz path (a string)")
         path = Path(name_or_path)
         if path.suffix != ".npz":
             path = VESSEL_DIR / f"{name_or_path}.npz"
@@ -141,13 +151,14 @@ class MotionRAO:
 class SeaState:
     """One set of wave components, the wave elevation at a point and the vessel's motion in it."""
 
-    def __init__(self, waves: WaveComponents, rao: MotionRAO | None = None, heading: float = 0.0):
+    def __init__(self, waves: WaveComponents, rao: MotionRAO | None = None):
+        if len(waves.omega) > MAX_COMPONENTS:
+            raise InputError("waves.components", len(waves.omega), f"at most {MAX_COMPONENTS} (the compiled driver's limit)")
         self.waves = waves
         self.rao = rao
-        self.vessel_heading = heading
         self.dof_coefficients = None  # (6, 2, N): C and S of each DOF
         if rao is not None:
-            response = rao.interpolate(waves.omega, waves.direction - heading)
+            response = rao.interpolate(waves.omega, waves.direction)  # the vessel heads north
             self.dof_coefficients = np.stack([waves.amplitude * response.real, -waves.amplitude * response.imag], 1)
 
     def phases(self, t: np.ndarray) -> np.ndarray:
@@ -172,7 +183,6 @@ class SeaState:
         """The 18 vessel channels (vessel_motion.CHANNELS) at times t, shape (N, 18)."""
         dofs = [self.evaluate(self.dof_coefficients[j], t) for j in range(6)]
         angles = [np.stack([dofs[j][order] for j in (3, 4, 5)], -1) for order in range(3)]
-        angles[0][:, 2] += self.vessel_heading
         positions = [np.stack([dofs[j][order] for j in (0, 1, 2)], -1) for order in range(3)]
         return body_channels(*angles, *positions)
 

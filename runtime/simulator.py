@@ -98,6 +98,8 @@ class Simulator:
         self._wave_columns = ([model.input_names.index(f"wave_{s}") for s in ("z", "vz", "az")]
                               if self._sea is not None and "wave_z" in model.input_names else [])
         self._rao_vessel = isinstance(scenario.vessel, RAOVessel)
+        if scenario.vessel.moving and "vessel_roll" not in model.input_names:
+            raise InputError("vessel", "moving", f"no vessel motion: model {model.name} has no crane to carry it")
         self._wave_point = self._sea.point_coefficients(*self._payload_position()) if self._wave_columns else None
         self.program = self._input_program()
         self.tabulated = self._vessel_slice is not None and self.scenario.vessel.moving and not self._rao_vessel
@@ -149,7 +151,7 @@ class Simulator:
             for order, column in enumerate(columns):
                 entries[column] = motion.program(order)
         if self._vessel_slice is not None and self._rao_vessel:
-            block = [5.0, float(self._sea.vessel_heading)]
+            block = [5.0, 0.0]  # yaw offset: the vessel heads north
             for j in range(6):
                 block += [0.0] + list(self._sea.dof_coefficients[j, 0]) + list(self._sea.dof_coefficients[j, 1])
             entries[self._vessel_slice.start] = block

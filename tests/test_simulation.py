@@ -123,7 +123,7 @@ def test_outputs_on_the_output_grid(hydraulic_model, hydraulic_scenario):
     assert result.stats["rhs_evals"] >= 3 * 6000
 
 
-@pytest.mark.parametrize("name", ["thesis-7.5-2", "thesis-7.3-1", "thesis-7.4-3"])
+@pytest.mark.parametrize("name", ["thesis-7.5-2", "thesis-7.3-1", "thesis-7.4-3", "thesis-7.7-1", "thesis-7.8"])
 def test_compiled_input_program_equals_the_python_signals(name):
     """The driver evaluates the scenario's signals itself; they must equal runtime/signals.py's."""
     scenario = load_scenario(name)
