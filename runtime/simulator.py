@@ -1,16 +1,19 @@
 """The hybrid simulator: fixed steps in compiled code, events handled here.
 
-Contract: Simulator(model, scenario).run() -> Result. The run advances on the grid
+Contract: Simulator(model, scenario).run() -> Result (or start(), then advance_to(k) as often
+as wanted, then result(): the co-simulation's use). The run advances on the grid
 t_k = t_start + k dt in compiled chunks of many steps (driver.c), returning to Python only at
-  - a guard's sign change: the crossing is located by bisection on a single compiled step to
-    `event_tolerance` [s]; the transitions of model.json are applied at the crossing until none
-    fires (event iteration, bounded), the rest of the step is integrated in the new mode, and
-    the grid is rejoined at t_{k+1};
+  - a step after which a transition or termination of model.json holds: the first crossing of
+    the guards it reads is located by Illinois regula falsi on a single compiled step to
+    EVENT_TOLERANCE [s]; the transitions are applied there with their resets until none fires
+    (event iteration, bounded), the rest of the step is integrated in the new mode, and the
+    grid is rejoined at t_{k+1};
   - a scheduled jump of an input (a step), where the event iteration runs with the new input;
   - the chunk limit, for progress reports.
 Outputs are recorded every output_interval on the grid. A non-finite state or a termination
 guard stops the run with SimulationError, whose `result` holds everything up to that point.
-Inputs are tabulated per chunk at each step's stage times (t, t + h/2, t + 3h/4, t + h).
+Inputs come from the input program the driver evaluates at each stage time (schedules,
+harmonics, sea states); only a vessel motion without a closed form is tabulated per chunk.
 """
 from __future__ import annotations
 
