@@ -32,12 +32,16 @@ def test_regeneration_of_unchanged_input_is_byte_identical(built, tmp_path):
 
 
 def test_shipped_generated_code_is_current():
-    for scenario in ("thesis-7.2-1", "thesis-7.3-1"):
-        description = load_scenario(scenario).description
-        from cranesim.runtime.compiled_model import generated_root
+    from cranesim.runtime.compiled_model import generated_root
+    from cranesim.runtime.scenario import shipped_scenarios
 
-        assert check_model(description, generated_root() / description["name"]) == [], \
-            "run 'cranesim generate' and commit generated/"
+    descriptions = {}
+    for name in shipped_scenarios():
+        description = load_scenario(name).description
+        descriptions[description["name"]] = description
+    assert len(descriptions) == 5  # crane, crane_hydraulics, winch, payload_winch, the complete crane
+    for name, description in descriptions.items():
+        assert check_model(description, generated_root() / name) == [], "run 'cranesim generate' and commit generated/"
 
 
 def test_hash_changes_with_structure_not_with_numbers():
