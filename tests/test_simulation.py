@@ -136,3 +136,25 @@ def test_compiled_input_program_equals_the_python_signals(name):
             python = sim.signal_inputs(np.array([t]), left_end=left)[0]
             compiled = sim.inputs(np.array([t]), left_end=left)[0]
             assert np.allclose(compiled, python, rtol=1e-13, atol=1e-13), (t, left)
+
+
+@pytest.mark.parametrize("dt", [0.02, 0.03, 0.05])
+def test_rosenbrock_runs_the_benchmark_where_explicit_steps_break_down(dt):
+    """Issue 4: thesis-7.8 at 20, 30 and 50 ms without breaking down (the thesis's broke at 30 ms)."""
+    from cranesim.runtime.errors import SimulationError
+
+    def run(integrator):
+        scenario = load_scenario("thesis-7.8", {"simulation.dt": dt, "simulation.integrator": integrator,
+                                                "simulation.output_interval": 0.3})
+        try:
+            return Simulator(load_model(scenario.description), scenario).run()
+        except SimulationError as error:
+            return error.result
+
+    implicit = run("ros2")
+    assert implicit.status == "completed"
+    lift_off = [e["t"] for e in implicit.events if e["event"] == "load lifts off"]
+    assert lift_off and 20 < lift_off[0] < 21.5
+    assert np.all(np.isfinite(implicit.y))
+    if dt >= 0.03:
+        assert run("bs3").status != "completed"  # the explicit method does break down here, as the thesis's
