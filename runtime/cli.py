@@ -41,6 +41,8 @@ def _print_summary(summary: dict, out: Path) -> None:
         print(f"  largest DAF {daf['max_daf_hook']:.3f} at the hook (t = {daf['t']:.1f} s), {daf['max_daf_boom']:.3f} "
               f"at the boom tip; limit {daf['limit']:.2f} for a {daf['static_hook_load_t']:.1f} t static hook load "
               f"({daf['limit_source']}): {verdict} the limit")
+    for warning in summary.get("warnings", []):
+        print(f"  WARNING: {warning}")
     channels = summary["channels"]
     rows = [(n, c) for n, c in channels.items() if n[0] == "q" and n[1:].isdigit()]
     rows += [(n, c) for n, c in channels.items() if n.startswith(("x_p_", "p1_", "p2_"))]

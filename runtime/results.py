@@ -4,7 +4,8 @@ Contract: write_results(result, scenario, directory) writes
     timeseries.csv   column t [s], then every output channel in SI (pandas.read_csv loads it);
     events.csv       t, event, mode, value for each discrete transition;
     summary.json     scenario, model, status and message, run statistics, the largest DAF against
-                     the limit of Table 4.1 for the static hook load, the unit of every channel,
+                     the limit of Table 4.1 for the static hook load, warnings (cavitating
+                     chambers, the cable's breaking load exceeded), the unit of every channel,
                      and per channel its initial, final, minimum and maximum value.
 """
 from __future__ import annotations
@@ -61,6 +62,26 @@ def daf_summary(result: Result, values: dict) -> dict | None:
             "limit": limit, "limit_source": source, "within_limit": bool(daf[index] <= limit)}
 
 
+def warnings(result: Result, values: dict) -> list[str]:
+    """What an engineer must not miss: a chamber below zero pressure (cavitation, not modelled),
+    the hook force above the cable's minimum breaking load."""
+    found = []
+    for name in result.names:
+        if name[:3] in ("p1_", "p2_") and name[3:].startswith("j"):
+            below = np.flatnonzero(result[name] < 0)
+            if below.size:
+                found.append(f"{name} below zero pressure from t = {result.t[below[0]]:.2f} s (min "
+                             f"{result[name].min() / 1e6:.1f} MPa): the oil would cavitate, which the model does not "
+                             f"represent; results beyond are not physical")
+    mbl = values.get("cable.minimum_breaking_load")
+    if mbl and "hook_force" in result.names and len(result.t):
+        over = np.flatnonzero(result["hook_force"] > mbl)
+        if over.size:
+            found.append(f"hook force above the cable's minimum breaking load ({mbl / 1e3:.0f} kN) from "
+                         f"t = {result.t[over[0]]:.2f} s (max {result['hook_force'].max() / 1e3:.0f} kN)")
+    return found
+
+
 def summary_dict(result: Result, scenario: Scenario) -> dict:
     return {
         "scenario": scenario.name, "title": scenario.title, "thesis": scenario.thesis,
@@ -71,6 +92,7 @@ def summary_dict(result: Result, scenario: Scenario) -> dict:
         "stats": {k: (v if not isinstance(v, float) or math.isfinite(v) else None) for k, v in result.stats.items()},
         "events": result.events,
         "daf": daf_summary(result, scenario.parameters.values),
+        "warnings": warnings(result, scenario.parameters.values),
         "channels": channel_summary(result),
         "units": {"t": "s", **result.units},
     }

@@ -91,3 +91,14 @@ def test_params_prints_derived_values_beside_the_thesis(capsys):
     code, out, _ = run_cli(capsys, "params")
     assert code == 0
     assert "cyl2.area_coefficient" in out and "0.46" in out
+
+
+def test_summary_warns_of_cavitation_and_a_cable_over_its_breaking_load(tmp_path, capsys):
+    code, out, _ = run_cli(capsys, "run", "thesis-7.3-4", "--out", str(tmp_path))
+    assert code == 0 and "WARNING: p2_j3 below zero pressure" in out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert any("cavitate" in w for w in summary["warnings"])
+    code, out, _ = run_cli(capsys, "run", "thesis-7.6-2", "--out", str(tmp_path / "b"), "--set", "simulation.duration=2")
+    assert code == 0 and "minimum breaking load (186 kN)" in out
+    code, out, _ = run_cli(capsys, "run", "thesis-7.5-5", "--out", str(tmp_path / "c"), "--set", "simulation.duration=2")
+    assert "WARNING" not in out
