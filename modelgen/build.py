@@ -118,6 +118,7 @@ def render_model(description: dict) -> tuple[dict[str, str], dict]:
         "transitions": builder.transitions,
         "resets": builder.resets,
         "terminations": builder.terminations,
+        "discontinuities": builder.discontinuities,
     }
     return files, meta
 

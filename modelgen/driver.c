@@ -163,14 +163,21 @@ static int step(double *x, const double *u0, const double *uh, const double *u34
 }
 
 /* Whether a transition or termination of `rules` holds for guards z in mode m. Layout:
- * rules[0] = count; per rule: mode index (-1: termination), from value, condition count n,
- * then n pairs (guard index, sign in {-1, 0, +1}). Level-triggered, as the runtime's event
- * iteration: the run stops after the first step at whose end some rule holds. */
-static int any_rule_holds(const double *rules, const double *m, const double *z) {
+ * rules[0] = count; per rule: mode index (-1: termination, -2: discontinuity), from value,
+ * condition count n, then n pairs (guard index, sign in {-1, 0, +1}). Level-triggered, as the
+ * runtime's event iteration: the run stops after the first step at whose end some rule holds;
+ * a discontinuity holds when its guard's sign differs from the step's start (z_start). */
+static int any_rule_holds(const double *rules, const double *m, const double *z, const double *z_start) {
     int count = (int)rules[0], r, c;
     const double *rule = rules + 1;
     for (r = 0; r < count; ++r) {
         int mode = (int)rule[0], n = (int)rule[2], holds = mode < 0 || m[mode] == rule[1];
+        if (mode == -2) {
+            int g = (int)rule[3];
+            if (SIGN(z[g]) != SIGN(z_start[g])) return 1;
+            rule += 3 + 2 * n;
+            continue;
+        }
         for (c = 0; c < n && holds; ++c)
             holds = SIGN(z[(int)rule[3 + 2 * c]]) == (int)rule[4 + 2 * c];
         if (holds) return 1;
@@ -335,10 +342,12 @@ void cranesim_inputs(const double *prog, double t, int left, const double *table
 int cranesim_run(double *x, double *x_prev, const double *p, const double *m, const double *prog,
                  const double *u_tab, long long n_steps, double t0, double h, int method, long long out_every,
                  long long out_phase, const double *rules, double *y_out, double *z_now, long long *steps_done) {
-    double u0[NU + 1], uh[NU + 1], u34[NU + 1], u1[NU + 1];
+    double u0[NU + 1], uh[NU + 1], u34[NU + 1], u1[NU + 1], z_start[NZ + 1];
     long long k, n_out = 0;
-    int status;
+    int status, i;
     if (n_steps < 0 || out_every < 1) return RUN_BAD_ARGUMENT;
+    fill_inputs(prog, t0, 0, u_tab, u0);
+    if (eval(EVAL_GUARDS, x, u0, p, m, z_start)) return RUN_EVAL_ERROR;
     for (k = 0; k < n_steps; ++k) {
         const double *row = u_tab ? u_tab + 3 * k * NU : NULL; /* NULL: no tabulated columns */
         double t = t0 + (double)k * h;
@@ -356,7 +365,8 @@ int cranesim_run(double *x, double *x_prev, const double *p, const double *m, co
             if (eval(EVAL_OUT, x, u1, p, m, y_out + n_out * NY)) return RUN_EVAL_ERROR;
             ++n_out;
         }
-        if (any_rule_holds(rules, m, z_now)) return RUN_GUARD;
+        if (any_rule_holds(rules, m, z_now, z_start)) return RUN_GUARD;
+        for (i = 0; i < NZ; ++i) z_start[i] = z_now[i];
     }
     *steps_done = n_steps;
     return RUN_DONE;

@@ -10,7 +10,7 @@ Contract:
     x+ = reset(x, u, p, m, r) state after a transition; r flags which named resets apply
                               (landing on the deck, brake holding, brake release)
 
-Events are data: a transition sets mode m_j from one value to another when each listed guard
+Events are data (a discontinuity guard only splits the step at its crossing): a transition sets mode m_j from one value to another when each listed guard
 has the listed sign (+1, -1, or 0 for exactly zero; level-triggered, so that event iteration is
 a fixed-point loop) and names the resets it applies; a termination stops the run with a
 message when its guard has the listed sign. Expressions may hold placeholders of quantities
@@ -44,6 +44,7 @@ class HybridModelBuilder:
     guards: list[Channel] = field(default_factory=list)
     transitions: list[dict] = field(default_factory=list)
     terminations: list[dict] = field(default_factory=list)
+    discontinuities: list[str] = field(default_factory=list)
     _x: list = field(default_factory=list)
     _u: list = field(default_factory=list)
     _p: dict = field(default_factory=dict)
@@ -116,6 +117,11 @@ class HybridModelBuilder:
 
     def termination(self, guard: str, sign: int, message: str) -> None:
         self.terminations.append({"guard": guard, "sign": sign, "message": message})
+
+    def discontinuity(self, guard: str) -> None:
+        """A guard whose sign change marks a kink of the right-hand side (no mode changes): the
+        step is redone in two parts at the located crossing, so the integrator does not step over it."""
+        self.discontinuities.append(guard)
 
     def functions(self, close=lambda expression, static=False: expression) -> dict[str, ca.Function]:
         x, u, m = ca.vertcat(*self._x), ca.vertcat(*self._u), ca.vertcat(*self._m)

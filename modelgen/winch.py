@@ -114,6 +114,8 @@ def add_winch(b: HybridModelBuilder, couplings) -> None:
 
     holding = gear * layer_radius * measured
     capacity = b.param("winch.brake_holding_torque", "N m")
+    b.guard("drum_layer_boundary", "1", ca.sin(theta_w / (2 * turns)), "changes sign where the cable changes layer")
+    b.discontinuity("drum_layer_boundary")  # r = dL/dtheta jumps by d_c there
     b.guard("brake_cmd", "1", brake_cmd - 0.5)
     b.guard("motor_speed", "rad/s", speed)
     b.guard("brake_slip_up", "N m", -holding - capacity, "> 0: the held torque lifts the drum past capacity")

@@ -108,7 +108,9 @@ class CompiledModel:
             flat += [v for pair in conditions for v in pair]
         for rule in self.meta["terminations"]:
             flat += [-1, 0, 1, self.guard_names.index(rule["guard"]), rule["sign"]]
-        count = len(running) + len(self.meta["terminations"])
+        for guard in self.meta.get("discontinuities", []):
+            flat += [-2, 0, 1, self.guard_names.index(guard), 0]
+        count = len(running) + len(self.meta["terminations"]) + len(self.meta.get("discontinuities", []))
         return np.array([count] + flat, dtype=float)
 
     def _m(self, m) -> np.ndarray:

@@ -111,6 +111,7 @@ class Simulator:
                             for t in model.meta["transitions"]]
         self.terminations = [(model.guard_names.index(t["guard"]), t["sign"], t["message"])
                              for t in model.meta["terminations"]]
+        self._discontinuities = [model.guard_names.index(g) for g in model.meta.get("discontinuities", [])]
         self.events: list[dict] = []
         self._compiled_s = 0.0
         self._partial_steps = 0
@@ -243,6 +244,8 @@ class Simulator:
     def _update_active(self) -> None:
         """Guards that can matter in the current mode: read by a transition from it, or terminal."""
         self._active[:] = 0.0
+        for index in self._discontinuities:
+            self._active[index] = 1.0
         for index, _, _ in self.terminations:
             self._active[index] = 1.0
         for transition, mode_index, conditions in self.transitions:
@@ -314,7 +317,8 @@ class Simulator:
             status, x_end, z_end = self._single_step(x, t_a, t_b - t_a)
             if status == RUN_NONFINITE:
                 return status, x_end
-            if not self._fires(z_end):
+            kinked = any(np.sign(z_end[g]) != np.sign(z_a[g]) for g in self._discontinuities)
+            if not kinked and not self._fires(z_end):
                 return RUN_DONE, x_end
             active = self._active[:nz] != 0
             if np.array_equal(np.sign(z_end[:nz])[active], np.sign(z_a[:nz])[active]):

@@ -7,13 +7,13 @@
 #define NP 152
 #define NM 5
 #define NY 88
-#define NZ 20
+#define NZ 21
 #define NR 3
 #define ODE_SZ_W 150
 #define ODE_SZ_IW 0
 #define OUT_SZ_W 258
 #define OUT_SZ_IW 0
-#define GUARDS_SZ_W 73
+#define GUARDS_SZ_W 75
 #define GUARDS_SZ_IW 0
 #define INIT_SZ_W 79
 #define INIT_SZ_IW 0

@@ -7,13 +7,13 @@
 #define NP 59
 #define NM 3
 #define NY 44
-#define NZ 10
+#define NZ 11
 #define NR 3
 #define ODE_SZ_W 70
 #define ODE_SZ_IW 0
 #define OUT_SZ_W 77
 #define OUT_SZ_IW 0
-#define GUARDS_SZ_W 55
+#define GUARDS_SZ_W 57
 #define GUARDS_SZ_IW 0
 #define INIT_SZ_W 27
 #define INIT_SZ_IW 0

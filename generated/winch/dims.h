@@ -7,7 +7,7 @@
 #define NP 24
 #define NM 1
 #define NY 21
-#define NZ 4
+#define NZ 5
 #define NR 2
 #define ODE_SZ_W 24
 #define ODE_SZ_IW 0

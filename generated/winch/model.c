@@ -45,6 +45,7 @@ extern "C" {
 #define casadi_s4 CASADI_PREFIX(s4)
 #define casadi_s5 CASADI_PREFIX(s5)
 #define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
 #define casadi_sign CASADI_PREFIX(sign)
 #define casadi_sq CASADI_PREFIX(sq)
 
@@ -108,11 +109,12 @@ static const casadi_int casadi_s1[3] = {8, 1, 1};
 static const casadi_int casadi_s2[3] = {24, 1, 1};
 static const casadi_int casadi_s3[3] = {1, 1, 1};
 static const casadi_int casadi_s4[3] = {21, 1, 1};
-static const casadi_int casadi_s5[18] = 
+static const casadi_int casadi_s5[3] = {5, 1, 1};
+static const casadi_int casadi_s6[18] = 
   {4, 4, 0, 3, 6, 8, 11, 1,
   2, 3, 0, 1, 2, 1, 2, 1,
   2, 3};
-static const casadi_int casadi_s6[3] = {2, 1, 1};
+static const casadi_int casadi_s7[3] = {2, 1, 1};
 
 /* cs_ode:(x[4],u[8],p[24],m)->(xdot[4]) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -605,38 +607,42 @@ CASADI_SYMBOL_EXPORT int cs_out_work_bytes(casadi_int *sz_arg, casadi_int* sz_re
   return 0;
 }
 
-/* cs_guards:(x[4],u[8],p[24],m)->(z[4]) */
+/* cs_guards:(x[4],u[8],p[24],m)->(z[5]) */
 static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5;
-  a0=arg[1]? arg[1][4] : 0;
-  a1=5.0000000000000000e-01;
-  a0=(a0-a1);
-  if (res[0]!=0) res[0][0]=a0;
-  a0=arg[0]? arg[0][1] : 0;
-  if (res[0]!=0) res[0][1]=a0;
   a0=arg[2]? arg[2][0] : 0;
-  a1=arg[2]? arg[2][1] : 0;
-  a2=arg[0]? arg[0][0] : 0;
-  a2=(a0*a2);
-  a3=6.2831853071795862e+00;
-  a4=arg[2]? arg[2][2] : 0;
-  a5=arg[2]? arg[2][3] : 0;
-  a4=(a4/a5);
-  a4=floor(a4);
-  a3=(a3*a4);
+  a1=arg[0]? arg[0][0] : 0;
+  a1=(a0*a1);
+  a2=arg[2]? arg[2][2] : 0;
+  a3=arg[2]? arg[2][3] : 0;
   a2=(a2/a3);
   a2=floor(a2);
-  a2=(a2*a5);
-  a1=(a1+a2);
-  a0=(a0*a1);
-  a1=arg[1]? arg[1][5] : 0;
-  a0=(a0*a1);
-  a1=arg[2]? arg[2][22] : 0;
-  a2=(a0+a1);
-  a2=(-a2);
-  if (res[0]!=0) res[0][2]=a2;
-  a0=(a0-a1);
-  if (res[0]!=0) res[0][3]=a0;
+  a4=(2.*a2);
+  a4=(a1/a4);
+  a4=sin(a4);
+  if (res[0]!=0) res[0][0]=a4;
+  a4=arg[1]? arg[1][4] : 0;
+  a5=5.0000000000000000e-01;
+  a4=(a4-a5);
+  if (res[0]!=0) res[0][1]=a4;
+  a4=arg[0]? arg[0][1] : 0;
+  if (res[0]!=0) res[0][2]=a4;
+  a4=arg[2]? arg[2][1] : 0;
+  a5=6.2831853071795862e+00;
+  a5=(a5*a2);
+  a1=(a1/a5);
+  a1=floor(a1);
+  a1=(a1*a3);
+  a4=(a4+a1);
+  a0=(a0*a4);
+  a4=arg[1]? arg[1][5] : 0;
+  a0=(a0*a4);
+  a4=arg[2]? arg[2][22] : 0;
+  a1=(a0+a4);
+  a1=(-a1);
+  if (res[0]!=0) res[0][3]=a1;
+  a0=(a0-a4);
+  if (res[0]!=0) res[0][4]=a0;
   return 0;
 }
 
@@ -696,7 +702,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* cs_guards_sparsity_in(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* cs_guards_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s0;
+    case 0: return casadi_s5;
     default: return 0;
   }
 }
@@ -1205,7 +1211,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* cs_jac_sparsity_in(casadi_int i) {
 
 CASADI_SYMBOL_EXPORT const casadi_int* cs_jac_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s5;
+    case 0: return casadi_s6;
     default: return 0;
   }
 }
@@ -1318,7 +1324,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* cs_reset_sparsity_in(casadi_int i) {
     case 1: return casadi_s1;
     case 2: return casadi_s2;
     case 3: return casadi_s3;
-    case 4: return casadi_s6;
+    case 4: return casadi_s7;
     default: return 0;
   }
 }
