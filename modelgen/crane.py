@@ -101,7 +101,7 @@ def add_crane(b: HybridModelBuilder, couplings, description: dict, surface: bool
     couplings.define("boom_tip_az", -acc_n[2])
     if surface:
         _landing_surface(b, couplings, vessel)
-    _crane_outputs(b, chain, links, q, v, a, vessel, base_position, base, h0, tip_load_n, gravity, p0, v0, acc0)
+    _crane_outputs(b, chain, links, q, v, a, base_position, base, h0, tip_load_n, p0, (pos_n, vel_n, acc_n))
 
 
 def _landing_surface(b: HybridModelBuilder, couplings, vessel) -> None:
@@ -124,7 +124,7 @@ def _unit(chain: dh.DHChain, i: int) -> str:
     return "rad" if chain.kinds[i] == dh.REVOLUTE else "m"
 
 
-def _crane_outputs(b, chain, links, q, v, a, vessel, base_position, base, h0, tip_load_n, gravity, p0, v0, acc0):
+def _crane_outputs(b, chain, links, q, v, a, base_position, base, h0, tip_load_n, p0, tip_n):
     n = chain.n
     for i in range(n):
         b.output(f"q{i + 1}", _unit(chain, i), q[i])
@@ -135,7 +135,7 @@ def _crane_outputs(b, chain, links, q, v, a, vessel, base_position, base, h0, ti
     transforms = dh.forward_kinematics(chain, q)
     for axis, k in zip("xyz", range(3)):
         b.output(f"boom_tip_{axis}0", "m", p0[k], "boom tip in the crane base frame")
-    pos_n, vel_n, acc_n = frames.boom_tip_in_n(vessel, base_position, p0, v0, acc0)
+    pos_n, vel_n, acc_n = tip_n
     for axis, k in zip(("north", "east", "down"), range(3)):
         b.output(f"boom_tip_{axis}", "m", pos_n[k], "boom tip in the n-frame")
     b.output("z_boom_tip", "m", -pos_n[2], "boom tip height above the mean free surface")

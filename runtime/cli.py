@@ -56,13 +56,6 @@ def _print_summary(summary: dict, out: Path) -> None:
     print(f"  results in {out}/ (timeseries.csv, events.csv, summary.json)")
 
 
-def _simulate(scenario, progress=None):
-    from .compiled_model import load_model
-    from .simulator import Simulator
-
-    return Simulator(load_model(scenario.description), scenario).run(progress=progress)
-
-
 def _overrides(args) -> list[str]:
     """--set items, with --dt and --integrator as the scenario keys they stand for (validated alike)."""
     items = list(args.set or [])
@@ -83,7 +76,9 @@ def cmd_run(args) -> int:
     progress = _progress if sys.stderr.isatty() else None
     status = 0
     try:
-        result = _simulate(scenario, progress)
+        from .simulator import simulate
+
+        result = simulate(scenario, progress)
     except SimulationError as error:
         if error.result is None:
             raise

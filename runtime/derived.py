@@ -133,8 +133,7 @@ def _shape_inertia(structure: dict, primary: dict, i: int):
 
 def _axis_inertia(structure, i, mass, inertia, com, r) -> float:
     """Inertia of link i about joint i's axis through O_{i-1}, in frame i, (2.90)-(2.92)."""
-    _, sa = _twist(structure["alpha_deg"][i - 1])
-    ca_, _ = _twist(structure["alpha_deg"][i - 1])
+    ca_, sa = _twist(structure["alpha_deg"][i - 1])
     axis = np.array([0.0, sa, ca_])
     arm = r + com
     steiner = mass * (arm @ arm * np.eye(3) - np.outer(arm, arm))

@@ -37,8 +37,6 @@ from functools import lru_cache
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
 from .errors import InputError
 from .parameters import Parameters, load_parameters, read_toml
 from .signals import Harmonic, Schedule
@@ -402,9 +400,9 @@ def load_scenario(name_or_path: str, overrides: list[str] | dict | None = None) 
     deck = parameters.values.get("deck.point_b")
     if rao_vessel is not None and deck is not None and parameters.values.get("deck.on_vessel", 0) > 0 \
             and "payload" in modules and sea.rao.length is not None:
-        if abs(deck[0]) > sea.rao.length / 2 or abs(deck[1]) > (sea.rao.breadth or np.inf) / 2:
+        if abs(deck[0]) > sea.rao.length / 2 or abs(deck[1]) > (sea.rao.breadth or math.inf) / 2:
             raise InputError("deck.point_b", list(deck), f"a point on the vessel: |x| <= Lpp/2 = {sea.rao.length / 2:.1f} m, "
-                                                         f"|y| <= B/2 = {(sea.rao.breadth or np.inf) / 2:.1f} m")
+                                                         f"|y| <= B/2 = {(sea.rao.breadth or math.inf) / 2:.1f} m")
 
     n = len(parameters.structure["joints"])
     initial_raw = raw.get("initial", {})

@@ -84,6 +84,3 @@ class Harmonic:
             rate += amplitude * omega * cos
             acc -= amplitude * omega ** 2 * sin
         return value, rate, acc
-
-    def evaluate(self, t: np.ndarray, side: str = "right") -> np.ndarray:
-        return self.derivatives(t)[0]

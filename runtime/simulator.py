@@ -22,16 +22,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .compiled_model import METHODS, RUN_DONE, RUN_GUARD, RUN_NONFINITE, CompiledModel
+from .compiled_model import METHODS, RUN_DONE, RUN_GUARD, RUN_NONFINITE, CompiledModel, load_model
 from .errors import InputError, SimulationError
 from .scenario import Scenario, input_signals
 from .sea_state import RAOVessel
 from .vessel_motion import CHANNELS as VESSEL_CHANNELS
 
 STAGE_FRACTIONS = np.array([0.0, 0.5, 0.75])
-MAX_CHUNK_STEPS = 5000
-EVENT_TOLERANCE = 1e-9
-MAX_EVENTS_PER_SECOND = 200.0
+MAX_CHUNK_STEPS = 5000        # [steps] per compiled call: bounds the output buffer and paces progress reports
+EVENT_TOLERANCE = 1e-9        # [s] width to which a crossing is located
+MAX_EVENTS_PER_SECOND = 200.0  # [1/s] more transitions in one simulated second is chattering: stop
 
 
 @dataclass
@@ -529,3 +529,8 @@ class Simulator:
             self.k = k_stop
             if progress:
                 progress(self.t, self.t_start + self.n_steps * dt)
+
+
+def simulate(scenario: Scenario, progress=None) -> Result:
+    """Load (building if stale) the scenario's model and run it."""
+    return Simulator(load_model(scenario.description), scenario).run(progress=progress)

@@ -12,8 +12,6 @@ Contract: evaluate_check(check, result, context) -> {"name", "expected", "measur
                       [start, end] compared by op ("<=", ">=", "~" with tolerance) to value
       event_time      time of the `occurrence`-th event whose name contains `event`, ~ value
       event_interval  time from event `from_event` to event `to_event`, ~ value
-      at_threshold    value of `measure` when `channel` first reaches `threshold`, ~ value;
-                      with `first_of` = [channels], also that `channel` is the first to get there
       first_out_of_range  value of `measure` when the first of `channels` leaves [low, high]
                       (range_unit); with `below_case`, it must be below that case's value
       monotonic       `channel` never increases (or decreases) by more than `tolerance` after `start`
@@ -31,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
-from .simulator import Result
+from .simulator import Result, simulate
 from .units import UNITS
 
 STATISTICS = {
@@ -111,25 +109,6 @@ def evaluate_check(check: dict, result: Result, context: dict) -> dict:
             later = [t for t in second if t >= first[0]]
             measured = later[0] - first[0] if later else math.nan
         note = "" if math.isfinite(measured) else "one of the events did not occur"
-    elif kind == "at_threshold":
-        threshold = float(check["threshold"]) * _scale(check.get("threshold_unit", unit))
-        channels = check.get("first_of", [check["channel"]])
-        crossings = {}
-        for name in channels:
-            hits = np.flatnonzero(result[name] >= threshold)
-            if hits.size:
-                crossings[name] = hits[0]
-        if check["channel"] in crossings:
-            index = crossings[check["channel"]]
-            measured = float(result[check["measure"]][index]) / scale
-            first = min(crossings, key=crossings.get)
-            if first != check["channel"]:
-                note = f"{first} reached the threshold first, at t = {result.t[crossings[first]]:.2f} s"
-                measured = math.nan if check.get("require_first", True) else measured
-            else:
-                note = f"t = {result.t[index]:.2f} s"
-        else:
-            note = f"{check['channel']} never reached {threshold:.4g}"
     elif kind == "first_out_of_range":
         measured, note = _first_exit(check, result, scale)
         if "below_case" in check:
@@ -158,7 +137,7 @@ def evaluate_check(check: dict, result: Result, context: dict) -> dict:
         unit = f"x {check['case']}"
         note = f"{mine:.4g} against {theirs:.4g}"
     else:
-        raise InputError("checks.kind", kind, "window, event_time, event_interval, at_threshold, monotonic, "
+        raise InputError("checks.kind", kind, "window, event_time, event_interval, first_out_of_range, monotonic, "
                                               "relative_to_case")
     passed = _compare(measured, op, value, tolerance)
     informative = bool(check.get("informative", False))
@@ -206,7 +185,6 @@ def run_validation(names: list[str] | None, out: Path, json_path: str | None = N
     """Run the cases, print a table, write out/report.md with figures, and the JSON list."""
     import json
 
-    from .cli import _simulate
     from .plots import plot_result
     from .scenario import load_scenario
     from .errors import SimulationError
@@ -224,9 +202,9 @@ def run_validation(names: list[str] | None, out: Path, json_path: str | None = N
         for check in scenario.checks:  # cases another case's checks refer to run first
             other = check.get("case") or check.get("below_case")
             if other and other not in context and other != name:
-                context[other] = _simulate(load_scenario(other))
+                context[other] = simulate(load_scenario(other))
         try:
-            result = _simulate(scenario)
+            result = simulate(scenario)
         except SimulationError as error:
             result = error.result
         context[name] = result

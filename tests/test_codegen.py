@@ -135,3 +135,42 @@ def test_compiled_equals_symbolic(hydraulic_model, hydraulic_scenario):
         jac = functions["jac"](x, u, p, m)
         compiled = hydraulic_model.eval("jac", x, u, p, m)
         assert np.allclose(compiled, np.array(ca.DM(jac).nonzeros()), rtol=1e-12, atol=1e-9)
+
+
+def test_compiled_crane_accelerations_equal_the_reference_forward_dynamics(crane_model):
+    """The model solves its accelerations through couplings.py; rnea.forward_dynamics (the function the
+    Pinocchio and Lagrange twins check) must give the same joint accelerations."""
+    import math
+
+    from cranesim.modelgen import dh, frames, rnea
+    from cranesim.modelgen.joint_friction import joint_friction
+
+    scenario = load_scenario("thesis-7.2-1")
+    values = scenario.parameters.values
+    p = scenario.parameters.vector(crane_model.meta["params"])
+    chain = dh.DHChain(("revolute",) * 3, tuple(math.radians(a) for a in (90, 0, 0)),
+                       ca.DM([values[f"joint{i}.a"] for i in (1, 2, 3)]), ca.DM([values[f"joint{i}.d"] for i in (1, 2, 3)]),
+                       ca.DM([values[f"joint{i}.theta_offset"] for i in (1, 2, 3)]))
+    links = []
+    for i in (1, 2, 3):
+        xx, yy, zz, xy, xz, yz = values[f"link{i}.inertia"]
+        links.append(rnea.LinkInertia(ca.DM(values[f"link{i}.mass"]), ca.DM(values[f"link{i}.com"]),
+                                      ca.DM([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])))
+    rng = np.random.default_rng(3)
+    names = crane_model.input_names
+    for _ in range(10):
+        x = rng.normal(size=crane_model.nx)
+        u = rng.normal(size=crane_model.nu) * 0.3
+        u[names.index("tip_load_down")] = 1e6 * rng.uniform()
+        vessel = frames.VesselMotion.from_vector(ca.DM(u[names.index("vessel_roll"):names.index("vessel_roll") + 18]))
+        base = frames.base_motion(vessel, ca.DM(values["crane.base_position_b"]), values["crane.gravity"])
+        tip = ca.DM([u[names.index(f"tip_load_{a}")] for a in ("north", "east", "down")])
+        q, v = ca.DM(x[:3]), ca.DM(x[3:6])
+        tau = ca.DM([u[names.index(f"tau_j{j}")] for j in (1, 2, 3)])
+        friction = joint_friction(v, ca.DM([values[f"joint{j}.viscous_friction"] for j in (1, 2, 3)]),
+                                  ca.DM([values[f"joint{j}.coulomb_friction"] for j in (1, 2, 3)]),
+                                  values["crane.coulomb_smoothing_speed"])
+        reference = ca.evalf(rnea.forward_dynamics(chain, links, q, v, tau, base,
+                                                   frames.force_n_to_base(vessel, -tip), friction)).full().ravel()
+        compiled = crane_model.eval("ode", x, u, p, np.zeros(0))[3:6]
+        assert np.allclose(compiled, reference, rtol=1e-10, atol=1e-10 * np.abs(reference).max())

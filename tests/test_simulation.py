@@ -66,17 +66,14 @@ def test_latch_released_only_by_an_opposite_command(latch_run):
 
 
 def test_buffer_entry_located_precisely(latch_run):
+    """At the latch event the piston is at the buffer zone's edge, to the output grid's interpolation."""
     t_event = latch_run.events[0]["t"]
-    # the guard (distance into the buffer) is zero at the event to the event tolerance x speed
-    scenario = load_scenario("thesis-7.3-1")
-    model = load_model(scenario.description)
-    sim = Simulator(model, scenario)
-    assert t_event % 0.01 not in (0.0,)  # located between grid points, not snapped to one
+    assert min(t_event % 0.01, 0.01 - t_event % 0.01) > 1e-6  # located between grid points, not snapped
+    values = load_scenario("thesis-7.3-1").parameters.values
+    edge = values["cyl2.stroke"] - values["cyl2.buffer_length"]
     speed = np.interp(t_event, latch_run.t, latch_run["v_p_j2"])
     x_at = np.interp(t_event, latch_run.t, latch_run["x_p_j2"])
-    stroke = sim.p[[e["offset"] for e in model.meta["params"] if e["name"] == "cyl2.stroke"][0]]
-    buffer = scenario.parameters.values["cyl2.buffer_length"]
-    assert abs(x_at - (stroke - buffer)) < abs(speed) * 0.05 + 1e-4  # output grid is 50 ms
+    assert abs(x_at - edge) < abs(speed) * 0.05 + 1e-4  # linear interpolation over the 50 ms output grid
 
 
 def test_step_api_matches_the_compiled_run(hydraulic_model, hydraulic_scenario):
